@@ -27,7 +27,7 @@ def test_train_writes_a_run_and_resumes_it(tmp_path):
     first = torch.load(run / "model_1.pt", weights_only=False)
     assert first["iter"] == 1
 
-    result = runner.invoke(cli, ["train", "jump_down", "--iterations", "1", "--resume", str(run)])
+    result = runner.invoke(cli, ["train", "jump_down", "--iterations", "3", "--resume", str(run)])
     assert result.exit_code == 0, result.output
     rows = list(csv.DictReader((run / "curve.csv").open()))
     assert [int(r["iteration"]) for r in rows] == [0, 1, 2]

@@ -99,3 +99,25 @@ def test_first_bar_command_matches_jump_up_env():
     obs = env.get_observations()
     torch.testing.assert_close(first_bar_goal_command(obs)["command"], obs["command"],
                                atol=1e-5, rtol=0)
+
+
+def test_teacher_actions_are_mapped_to_the_students_joint_targets():
+    from sparsetrav.core.learn.action_space import ActionSpace
+
+    joints = ("a", "b", "c", "d")
+    teacher = ActionSpace(joints, (0.0, -1.2, 1.8, 0.5), 0.25)  # e.g. tucked legs
+    student = ActionSpace(joints, (0.0, 0.0, 0.0, 0.5), 0.5)
+    actions = torch.tensor([[1.0, -2.0, 0.0, 3.0], [0.0, 0.0, 0.0, 0.0]])
+    mapped = teacher.to(student, actions)
+    targets_t = torch.tensor(teacher.offset) + teacher.scale * actions
+    targets_s = torch.tensor(student.offset) + student.scale * mapped
+    assert torch.allclose(targets_t, targets_s, atol=1e-6)
+    assert mapped[1].tolist() == pytest.approx([0.0, -2.4, 3.6, 0.0])
+
+    phase = PhaseTeacher([Constant(0.0), Constant(1.0), Constant(0.0)], 4,
+                         action_maps=[lambda a: teacher.to(student, a), None, None])
+    labels = phase(_obs([0, 1, 2]))
+    assert labels[0].tolist() == pytest.approx([0.0, -2.4, 3.6, 0.0])
+    assert labels[1].tolist() == [1.0] * 4 and labels[2].tolist() == [0.0] * 4
+    with pytest.raises(ValueError, match="different joints"):
+        teacher.to(ActionSpace(("x",) * 4, (0.0,) * 4, 0.5), actions)

@@ -8,7 +8,11 @@ import pytest
 import torch
 
 from sparsetrav.tasks.brachiation.brachiate import Brachiate, BrachiateConfig
-from sparsetrav.tasks.brachiation.hang_start import settle_hang_starts
+from sparsetrav.tasks.brachiation.hang_start import (
+    NominalPoseConfig,
+    nominal_pose,
+    settle_hang_starts,
+)
 from sparsetrav.tasks.brachiation.jump_down import JumpDown, JumpDownConfig
 from sparsetrav.tasks.brachiation.jump_up import JumpUp, JumpUpConfig
 from sparsetrav.tasks.brachiation.progress import ClosestApproach
@@ -85,9 +89,11 @@ def jump_up(make_env):
 
 
 def _hang(env, bar: int = 0) -> None:
-    task = env.task
+    # The hanging tasks' tucked pose: jump-up's own nominal stands (legs straight),
+    # which at the lowest ladder would put the feet on the ground.
+    task, tucked = env.task, NominalPoseConfig()
     starts = settle_hang_starts(env, task.ladder, torch.full((2,), bar), task.ref,
-                                task.nominal, task.config.nominal)
+                                nominal_pose(env, task.ref, tucked), tucked)
     task.ladder.assign(env, torch.arange(2), torch.arange(2))
     env.actuated.reset()
     env.backend.set_state(None, starts.qpos, torch.zeros_like(env.backend.qvel))

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import pathlib
 
 import click
@@ -13,8 +14,9 @@ from sparsetrav.core.plugins import PluginError
 @click.command()
 @click.argument("task")
 @click.option("--num-envs", type=int, default=256, show_default=True)
-@click.option("--iterations", type=int, default=100, show_default=True,
-              help="PPO iterations (each: num_steps_per_env steps of every env, then updates).")
+@click.option("--iterations", type=int, default=None,
+              help="PPO iterations in total (each: num_steps_per_env steps of every env, then "
+                   "updates). Default 100; with --resume, the run's own total.")
 @click.option("--seed", type=int, default=0, show_default=True)
 @click.option("--resume", type=click.Path(exists=True, file_okay=False, path_type=pathlib.Path),
               default=None, help="A run folder to continue from its latest checkpoint.")
@@ -23,16 +25,29 @@ from sparsetrav.core.plugins import PluginError
 @click.option("--set", "overrides", multiple=True, metavar="KEY=VALUE",
               help="TrainConfig field, e.g. ppo.learning_rate=3e-4 or "
                    "task_overrides=[lidar=false,episode_length_s=8]. Repeatable.")
-def train(task: str, num_envs: int, iterations: int, seed: int, resume: pathlib.Path | None,
-          runs: pathlib.Path, overrides: tuple[str, ...]) -> None:
-    """Train a privileged teacher for TASK (rsl-rl PPO; TensorBoard logs, checkpoints, curve)."""
+@click.option("--model-extension", type=click.Path(dir_okay=False, path_type=pathlib.Path),
+              default=None, help="A `sparsetrav sysid` fitted.yaml applied to the simulator.")
+def train(task: str, num_envs: int, iterations: int | None, seed: int, resume: pathlib.Path | None,
+          runs: pathlib.Path, overrides: tuple[str, ...],
+          model_extension: pathlib.Path | None = None) -> None:
+    """Train a privileged teacher for TASK (rsl-rl PPO; TensorBoard logs, checkpoints, curve).
+
+    --resume RUN continues a killed or finished run from its latest checkpoint;
+    with the state file saved beside it, bit-exactly as if never interrupted.
+    """
     from sparsetrav.core.learn.teacher import train_teacher
     from sparsetrav.core.learn.train_config import TrainConfig
 
     try:
-        cfg = apply_overrides(TrainConfig(task=task, num_envs=num_envs, iterations=iterations,
-                                          seed=seed), overrides)
-        summary = train_teacher(cfg, runs, resume=resume)
+        cfg = apply_overrides(TrainConfig(task=task, num_envs=num_envs,
+                                          iterations=iterations or 100, seed=seed), overrides)
+        if model_extension is not None:
+            from sparsetrav.core.sysid.extension import load_extension
+
+            load_extension(model_extension)  # fail before training starts, naming the problem
+            cfg = dataclasses.replace(cfg, env_overrides=(
+                *cfg.env_overrides, f"model_extension={model_extension}"))
+        summary = train_teacher(cfg, runs, resume=resume, total_iterations=iterations)
     except (PluginError, ConfigError, ValueError, FileNotFoundError) as exc:
         raise click.ClickException(str(exc)) from exc
     last = summary["last"]

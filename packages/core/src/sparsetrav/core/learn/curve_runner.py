@@ -3,6 +3,12 @@
 The curve (one row per iteration: steps, reward, episode length, curriculum
 level, success, throughput) is kept in memory and written to ``curve.csv`` in
 the run folder after every iteration, so a killed run keeps its curve.
+
+Beside every ``model_<it>.pt`` the runner writes ``state_<it>.pt``: the env's
+exact snapshot (:mod:`sparsetrav.core.env.snapshot`), the global random
+generators and the episode statistics, so that resuming a killed run from
+that checkpoint reproduces the uninterrupted run bit for bit (same seed, same
+machine and thread count).
 """
 
 from __future__ import annotations
@@ -11,12 +17,16 @@ import contextlib
 import csv
 import io
 import pathlib
+import random
 import statistics
 
+import numpy as np
 import torch
 from rsl_rl.runners import OnPolicyRunner
 from rsl_rl.utils.logger import Logger
 from tqdm import tqdm
+
+from sparsetrav.core.env.snapshot import restore_env, snapshot_env
 
 CURVE_FIELDS = ("iteration", "env_steps", "mean_reward", "mean_episode_length",
                 "curriculum_level", "success", "env_steps_per_s")
@@ -87,8 +97,8 @@ class CurveRunner(OnPolicyRunner):
             super().__init__(env, train_cfg, log_dir=log_dir, device=device)
         curve_path = pathlib.Path(log_dir) / "curve.csv"
         previous = read_curve(curve_path)
-        # The bar counts this run's iterations on top of those a resumed run already did.
-        self.bar = tqdm(total=len(previous) + iterations, initial=len(previous), unit="it",
+        # ``iterations`` is the run's planned total; a resumed run starts the bar part-way.
+        self.bar = tqdm(total=max(iterations, len(previous)), initial=len(previous), unit="it",
                         desc=f"train {train_cfg.get('run_name', '')}", disable=not progress)
         self.logger = CurveLogger(log_dir=log_dir, cfg=self.cfg, env_cfg=env.cfg,
                                   num_envs=env.num_envs, is_distributed=self.is_distributed,
@@ -99,3 +109,56 @@ class CurveRunner(OnPolicyRunner):
     @property
     def curve(self) -> list[dict]:
         return self.logger.rows
+
+    def save(self, path: str, infos: dict | None = None) -> None:
+        # State first: a kill between the two writes leaves the previous checkpoint
+        # (with its state) as the latest, never a checkpoint without its state.
+        state = {
+            "iteration": self.current_learning_iteration,
+            "env": snapshot_env(self.env),
+            "rng": {"torch": torch.get_rng_state(), "numpy": np.random.get_state(),
+                    "python": random.getstate()},
+            "episodes": {k: getattr(self.logger, k) for k in EPISODE_STATS},
+        }
+        target = resume_state_path(pathlib.Path(path))
+        tmp = target.with_suffix(".tmp")
+        torch.save(state, tmp)
+        tmp.replace(target)  # never a half-written state file beside a checkpoint
+        super().save(path, infos)
+
+    def restore(self, checkpoint: pathlib.Path) -> bool:
+        """Load ``checkpoint`` and, when its state file exists, the exact run state.
+
+        Returns whether the resume is exact. Without a state file (a checkpoint
+        copied alone, e.g. the committed ones) training continues from the
+        weights and optimizer with freshly reset envs.
+        """
+        self.load(str(checkpoint))
+        it = self.current_learning_iteration
+        # Rows after the checkpoint were logged by iterations that will run again.
+        self.logger.rows[:] = [r for r in self.logger.rows if r["iteration"] <= it]
+        self.bar.reset(total=self.bar.total)
+        self.bar.update(len(self.logger.rows))
+        state_path = resume_state_path(checkpoint)
+        exact = state_path.exists()
+        if exact:
+            state = torch.load(state_path, weights_only=False)
+            restore_env(self.env, state["env"])
+            torch.set_rng_state(state["rng"]["torch"])
+            np.random.set_state(state["rng"]["numpy"])
+            random.setstate(state["rng"]["python"])
+            for key, value in state["episodes"].items():
+                setattr(self.logger, key, value)
+        # The checkpoint holds the last finished iteration; continue after it.
+        self.current_learning_iteration = it + 1
+        return exact
+
+
+# rsl-rl Logger attributes that carry episodes across iterations (the curve's inputs).
+EPISODE_STATS = ("rewbuffer", "lenbuffer", "cur_reward_sum", "cur_episode_length",
+                 "tot_timesteps", "tot_time")
+
+
+def resume_state_path(checkpoint: pathlib.Path) -> pathlib.Path:
+    """``model_<it>.pt`` → ``state_<it>.pt`` in the same folder."""
+    return checkpoint.with_name(checkpoint.name.replace("model_", "state_", 1))

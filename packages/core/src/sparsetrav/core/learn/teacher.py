@@ -3,7 +3,9 @@
 A run folder holds ``config.yaml`` (the full :class:`TrainConfig`), rsl-rl's
 TensorBoard events, ``model_<it>.pt`` checkpoints (policy, critic, optimizer,
 observation normalizers, iteration), ``curve.csv`` and ``curve.png``.
-``resume`` continues a run from its latest checkpoint for ``iterations`` more.
+``resume`` continues a run from its latest checkpoint up to ``iterations`` in
+total (the run's own setting unless given): bit-exact when the checkpoint's
+``state_<it>.pt`` is there (see :mod:`sparsetrav.core.learn.curve_runner`).
 """
 
 from __future__ import annotations
@@ -12,12 +14,14 @@ import datetime as dt
 import pathlib
 import random
 import re
+import warnings
 
 import numpy as np
 import torch
 
 from sparsetrav.core.config import load_yaml, save_yaml
 from sparsetrav.core.env.factory import make_env
+from sparsetrav.core.learn.action_space import ActionSpace
 from sparsetrav.core.learn.curve_runner import CurveRunner
 from sparsetrav.core.learn.train_config import TrainConfig
 
@@ -42,12 +46,17 @@ def new_run_dir(root: pathlib.Path, task: str) -> pathlib.Path:
 
 
 def train_teacher(cfg: TrainConfig, runs_root: pathlib.Path = pathlib.Path("runs"),
-                  resume: pathlib.Path | None = None, progress: bool = True) -> dict:
-    """Train (or resume) and return a summary with the run folder and the curve."""
+                  resume: pathlib.Path | None = None, progress: bool = True,
+                  total_iterations: int | None = None) -> dict:
+    """Train (or resume) and return a summary with the run folder and the curve.
+
+    ``total_iterations`` (resume only) replaces the run's planned total.
+    """
     if resume is not None:
         run_dir = pathlib.Path(resume)
         saved = load_yaml(TrainConfig, run_dir / "config.yaml")
-        cfg = type(cfg)(**{**saved.__dict__, "iterations": cfg.iterations})
+        cfg = type(cfg)(**{**saved.__dict__,
+                           "iterations": total_iterations or saved.iterations})
         checkpoint = latest_checkpoint(run_dir)
         if checkpoint is None:
             raise FileNotFoundError(f"--resume {run_dir}: no model_<it>.pt checkpoint in it")
@@ -58,17 +67,24 @@ def train_teacher(cfg: TrainConfig, runs_root: pathlib.Path = pathlib.Path("runs
     env = make_env(cfg.task, cfg.num_envs,
                    [f"task.{o}" for o in cfg.task_overrides]
                    + [f"env.{o}" for o in cfg.env_overrides] + [f"env.seed={cfg.seed}"])
+    ActionSpace.of_env(env).save(run_dir)
     runner = CurveRunner(env, cfg.rsl_rl(), log_dir=str(run_dir), iterations=cfg.iterations,
                          progress=progress)
+    exact = None
     if checkpoint is not None:
-        runner.load(str(checkpoint))
-        # The checkpoint holds the last finished iteration; continue after it.
-        runner.current_learning_iteration += 1
-    runner.learn(num_learning_iterations=cfg.iterations)
+        exact = runner.restore(checkpoint)
+        if not exact:
+            warnings.warn(f"{checkpoint} has no state file beside it: resuming from the "
+                          "weights with fresh episodes (not bit-exact)", stacklevel=2)
+    remaining = cfg.iterations - runner.current_learning_iteration
+    if remaining <= 0:
+        raise ValueError(f"--resume {run_dir}: the run already did {cfg.iterations} "
+                         "iterations; pass --iterations N (the new total) to go on")
+    runner.learn(num_learning_iterations=remaining)
     runner.bar.close()
     from sparsetrav.core.learn.plots import plot_curve
 
     png = plot_curve(runner.curve, run_dir / "curve.png", f"{cfg.task} teacher (PPO)")
     return {"run_dir": str(run_dir), "iterations": len(runner.curve), "curve_png": str(png),
-            "last": runner.curve[-1] if runner.curve else {},
+            "last": runner.curve[-1] if runner.curve else {}, "exact_resume": exact,
             "checkpoint": str(latest_checkpoint(run_dir))}

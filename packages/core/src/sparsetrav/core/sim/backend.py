@@ -162,6 +162,23 @@ class SimBackend(abc.ABC):
             self.qvel[ids] = qvel.to(self.qvel.dtype)
         self.forward(env_ids)
 
+    # -- snapshots (exact resume) ------------------------------------------------
+    @abc.abstractmethod
+    def state_dict(self) -> dict[str, dict[str, torch.Tensor]]:
+        """Everything the next step depends on, copied: ``{"state": ..., "model": ...,
+        "outputs": ...}``, each a name → (N, ...) tensor map.
+
+        ``state``: the integration state rows (positions, velocities, activations,
+        warm starts, controls, applied forces, time ...); ``model``: the per-env
+        model fields written so far (randomization, terrain variants); ``outputs``:
+        the bound outputs as the last step left them (contact forces are those of
+        the last substep, which a fresh forward pass would not reproduce).
+        """
+
+    @abc.abstractmethod
+    def load_state_dict(self, state: dict[str, dict[str, torch.Tensor]]) -> None:
+        """Restore a :meth:`state_dict` taken from a backend built the same way."""
+
     # -- sensing -----------------------------------------------------------------
     @abc.abstractmethod
     def ray(self, origins: torch.Tensor, directions: torch.Tensor,

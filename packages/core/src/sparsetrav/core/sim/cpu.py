@@ -46,6 +46,13 @@ def _view(array: np.ndarray, device: torch.device) -> torch.Tensor:
         return torch.from_numpy(array)
 
 
+# Writable MjData rows of a non-persistent batch: together the full integration
+# state (mjSTATE_INTEGRATION) a step starts from.
+STATE_FIELDS = ("time", "qpos", "qvel", "act", "qacc_warmstart", "ctrl", "qfrc_applied",
+                "xfrc_applied", "mocap_pos", "mocap_quat", "eq_active", "userdata",
+                "plugin_state", "history", "plastic")
+
+
 class CpuBackend(SimBackend):
     """``num_envs`` copies of ``model`` on ``mujoco.batch.Batch``."""
 
@@ -165,6 +172,43 @@ class CpuBackend(SimBackend):
 
     def set_const(self, env_ids: EnvIds = None) -> None:
         self._batch.set_const(self._ids(env_ids))
+
+    def state_dict(self) -> dict[str, dict[str, torch.Tensor]]:
+        b = self._batch
+        return {
+            "state": {name: torch.from_numpy(np.array(b.bind(name))) for name in STATE_FIELDS},
+            "model": {name: field.clone() for name, field in self._fields.items()},
+            "outputs": {name: out.clone() for name, out in self._outputs.items()},
+        }
+
+    def load_state_dict(self, state: dict[str, dict[str, torch.Tensor]]) -> None:
+        missing = {"state", "model", "outputs"} - set(state)
+        if missing:
+            raise KeyError(f"backend state is missing {sorted(missing)}: "
+                           "was it saved by CpuBackend.state_dict()?")
+        # Bind first: binding a new output runs a forward pass, which must not run
+        # after the saved outputs are written back.
+        for name in state["outputs"]:
+            self._output(name)
+        for name, value in state["model"].items():
+            self._check_shape(f"model field {name}", self.model_field(name), value)
+            self.model_field(name).copy_(value)
+        if state["model"]:
+            self.set_const()  # derived constants follow the restored fields
+        for name, value in state["state"].items():
+            row = self._batch.bind(name)
+            self._check_shape(f"state field {name}", row, value)
+            row[...] = value.numpy()
+        for name, value in state["outputs"].items():
+            # Output views are read-only for numpy; their memory is simply where the
+            # next call copies its results, so writing the saved ones back is safe.
+            self._outputs[name].copy_(value)
+
+    def _check_shape(self, what: str, have, value: torch.Tensor) -> None:
+        if tuple(have.shape) != tuple(value.shape):
+            raise ValueError(f"{what}: saved shape {tuple(value.shape)} != this backend's "
+                             f"{tuple(have.shape)}; resume with the run's own config "
+                             "(num_envs, task, scene)")
 
     def model_of_env(self, env: int) -> mujoco.MjModel:
         """A copy of env ``env``'s model with its per-env fields (rendering, debugging)."""

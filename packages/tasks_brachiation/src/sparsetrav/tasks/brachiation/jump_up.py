@@ -8,6 +8,11 @@ Start
 Command
     Goal = the first bar's centre (x, y); no trigger. The teacher is driven by
     contact targets, not by the goal: the targets are the bar axes themselves.
+Nominal pose
+    Arms as in the reference hang, legs at the robot's standing default (the
+    other ladder tasks also tuck the legs): zero action must stand, or every
+    episode starts by collapsing. Distillation maps each teacher's actions into
+    the student's action space (``action_space.json`` of the run).
 Curriculum
     Ladder height (the default :class:`LadderConfig` curriculum). Success =
     a stable hang held for ``success_hang_s`` at some point of the episode.
@@ -37,7 +42,7 @@ Failures: ``fell`` (base below ``fall_height``).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import torch
 
@@ -45,6 +50,7 @@ from sparsetrav.core.env import RewardTerm
 from sparsetrav.core.env.randomization import perturb_initial_state
 from sparsetrav.tasks.brachiation.base import LadderTask, LadderTaskConfig
 from sparsetrav.tasks.brachiation.geometry import closest_on_bars
+from sparsetrav.tasks.brachiation.hang_start import NominalPoseConfig
 from sparsetrav.tasks.brachiation.progress import ClosestApproach
 
 GRAVITY = 9.81  # [m/s²]
@@ -53,6 +59,8 @@ GRAVITY = 9.81  # [m/s²]
 @dataclass(frozen=True)
 class JumpUpConfig(LadderTaskConfig):
     episode_length_s: float = 4.0
+    nominal: NominalPoseConfig = field(default_factory=lambda: NominalPoseConfig(
+        joint_offsets=()))
     start_x: float = -0.35
     """Start position of the base along the ladder, behind the first bar [m]."""
     tracking_sigma: float = 0.25

@@ -16,6 +16,11 @@ the jump-up teacher's command from the traverse's own privileged group (bar
 slot 0 = first bar), so the teacher sees what it was trained on. Brachiate
 (goal bar, trigger 0) and jump-down (the bar hung from, which in the traverse
 is the goal bar, trigger 1) read the traverse command unchanged.
+
+Teachers' actions are labels in the *student's* action space: a teacher whose
+run recorded another zero-action pose (``action_space.json``; jump-up stands,
+the hanging tasks tuck the legs) has its actions mapped to the same joint
+targets in the student's offset and scale (:class:`ActionSpace`).
 """
 
 from __future__ import annotations
@@ -29,6 +34,7 @@ from rsl_rl.utils import resolve_callable
 from tensordict import TensorDict
 
 from sparsetrav.core.config import load_yaml
+from sparsetrav.core.learn.action_space import ActionSpace
 from sparsetrav.core.learn.teacher import latest_checkpoint
 from sparsetrav.core.learn.train_config import TrainConfig
 
@@ -123,12 +129,17 @@ class PhaseTeacher(nn.Module):
 
     def __init__(self, teachers: Sequence[nn.Module], num_actions: int,
                  adapters: Sequence[ObsAdapter | None] | None = None,
-                 phase_names: Sequence[str] | None = None) -> None:
+                 phase_names: Sequence[str] | None = None,
+                 action_maps: Sequence[Callable[[torch.Tensor], torch.Tensor] | None]
+                 | None = None) -> None:
         super().__init__()
         self.teachers = nn.ModuleList(teachers)
         self.num_actions = num_actions
         self.adapters = list(adapters) if adapters is not None else [None] * len(teachers)
         self.phase_names = tuple(phase_names or (str(i) for i in range(len(teachers))))
+        # Teacher p's actions -> the student's action space (None: the same space).
+        self.action_maps = list(action_maps) if action_maps is not None else [None] * len(
+            teachers)
 
     @torch.no_grad()
     def forward(self, obs: TensorDict, *args, **kwargs) -> torch.Tensor:
@@ -137,11 +148,13 @@ class PhaseTeacher(nn.Module):
             raise ValueError(f"phase ids {torch.unique(phase).tolist()}: teachers exist for "
                              f"0..{len(self.teachers) - 1} ({', '.join(self.phase_names)})")
         out = torch.zeros(phase.shape[0], self.num_actions, device=phase.device)
-        for p, (teacher, adapter) in enumerate(zip(self.teachers, self.adapters, strict=True)):
+        for p, (teacher, adapter, to_student) in enumerate(
+                zip(self.teachers, self.adapters, self.action_maps, strict=True)):
             rows = torch.nonzero(phase == p).flatten()
             if len(rows):
                 x = obs[rows]
-                out[rows] = teacher(adapter(x) if adapter is not None else x).to(out.dtype)
+                action = teacher(adapter(x) if adapter is not None else x).to(out.dtype)
+                out[rows] = to_student(action) if to_student is not None else action
         return out
 
     # rsl-rl model interface (the teachers are feed-forward)
@@ -156,8 +169,13 @@ class PhaseTeacher(nn.Module):
 
 
 def load_phase_teacher(teachers: Mapping[str, str | pathlib.Path], task: str,
-                       phases: Sequence[str], obs: TensorDict, num_actions: int) -> PhaseTeacher:
+                       phases: Sequence[str], obs: TensorDict, num_actions: int,
+                       student_space: ActionSpace | None = None) -> PhaseTeacher:
     """One teacher per phase of ``task``, in phase-id order.
+
+    ``student_space``: the student env's action space; teachers that recorded a
+    different one get an action map into it (runs without ``action_space.json``
+    are taken to share the student's).
 
     For a single-phase task the teacher may be given under the task's name (``ducking``).
     Missing or unknown phase names raise ValueError listing what ``--teacher`` expects.
@@ -174,10 +192,15 @@ def load_phase_teacher(teachers: Mapping[str, str | pathlib.Path], task: str,
             f"{'; ' if missing else ''}unknown {unknown}" if unknown else "")
         raise ValueError(f"task {task!r} needs one teacher per phase: "
                          f"{' '.join(f'--teacher {p}=RUN' for p in want)} ({detail})")
-    models, adapters = [], []
+    models, adapters, maps = [], [], []
     for p in names:
         adapter = TEACHER_INPUTS.get((task, p))
         expect = p if len(names) > 1 else task
         models.append(load_teacher(given[p], obs, num_actions, p, adapter, expect_task=expect))
         adapters.append(adapter)
-    return PhaseTeacher(models, num_actions, adapters, names)
+        space = ActionSpace.load(pathlib.Path(given[p]))
+        if student_space is None or space is None or space == student_space:
+            maps.append(None)
+        else:
+            maps.append(lambda a, src=space: src.to(student_space, a))
+    return PhaseTeacher(models, num_actions, adapters, names, maps)

@@ -31,6 +31,7 @@ from tqdm import tqdm
 
 from sparsetrav.core.config import save_yaml, to_data
 from sparsetrav.core.env.factory import make_env
+from sparsetrav.core.learn.action_space import ActionSpace
 from sparsetrav.core.learn.distill.distill_config import (
     CRITIC_GROUPS,
     STUDENT_GROUPS,
@@ -121,7 +122,7 @@ class DistillRun:
                              "--no-aux-centerline")
         na = self.env.num_actions
         self.teacher = teacher or load_phase_teacher(cfg.teachers, cfg.task, self.phases,
-                                                     self.obs, na)
+                                                     self.obs, na, ActionSpace.of_env(self.env))
         self.student = build_student(cfg, self.obs, na)
         self.critic = build_critic(cfg, self.obs)
         self.aux_fn = resolve_callable(cfg.aux_loss) if cfg.aux_centerline else None

@@ -1,0 +1,99 @@
+"""Kill a training run mid-way (SIGKILL), resume it: the same run as never interrupted."""
+
+from __future__ import annotations
+
+import csv
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+
+import pytest
+import torch
+
+from sparsetrav.core.config import save_yaml
+from sparsetrav.core.learn.teacher import train_teacher
+from sparsetrav.core.learn.train_config import PolicyConfig, PPOConfig, TrainConfig
+
+# Episodes of 0.3 s end inside every 8-step rollout, so resets, curriculum moves
+# and terrain reassignment all happen between the checkpoint and the kill.
+CONFIG = dict(task="jump_down", num_envs=8, iterations=6, seed=3, num_steps_per_env=8,
+              save_interval=2,
+              ppo=PPOConfig(num_learning_epochs=2, num_mini_batches=2),
+              policy=PolicyConfig(actor_hidden=(32, 32), critic_hidden=(32, 32)),
+              task_overrides=("lidar=false", "terrain_variants=2", "episode_length_s=0.3"))
+KILL_AT = 3  # iteration during whose logging the process kills itself (checkpoint at 2)
+
+CHILD = textwrap.dedent(f"""
+    import os, pathlib, signal, sys
+    import torch
+    torch.set_num_threads(1)
+    from sparsetrav.core.config import load_yaml
+    from sparsetrav.core.learn import curve_runner
+    from sparsetrav.core.learn.teacher import train_teacher
+    from sparsetrav.core.learn.train_config import TrainConfig
+    log = curve_runner.CurveLogger.log
+    def log_then_die(self, it, *args, **kwargs):
+        if it == {KILL_AT}:
+            os.kill(os.getpid(), signal.SIGKILL)
+        return log(self, it, *args, **kwargs)
+    curve_runner.CurveLogger.log = log_then_die
+    cfg = load_yaml(TrainConfig, pathlib.Path(sys.argv[1]))
+    train_teacher(cfg, pathlib.Path(sys.argv[2]), progress=False)
+""")
+
+COMPARED = ("iteration", "env_steps", "mean_reward", "mean_episode_length", "curriculum_level",
+            "success")
+
+
+def _curve(run) -> list[tuple]:
+    with (run / "curve.csv").open() as fh:
+        return [tuple(row[k] for k in COMPARED) for row in csv.DictReader(fh)]
+
+
+@pytest.fixture
+def one_thread():
+    before = torch.get_num_threads()
+    torch.set_num_threads(1)  # the child uses one thread too: same float reductions
+    yield
+    torch.set_num_threads(before)
+
+
+def test_killed_run_resumes_to_the_uninterrupted_result(tmp_path, one_thread):
+    whole = train_teacher(TrainConfig(**CONFIG), tmp_path / "whole", progress=False)
+
+    killed_root = tmp_path / "killed"
+    save_yaml(TrainConfig(**CONFIG), tmp_path / "config.yaml")
+    child = subprocess.run([sys.executable, "-c", CHILD, str(tmp_path / "config.yaml"),
+                            str(killed_root)],
+                           capture_output=True, text=True, env={**os.environ}, timeout=300)
+    assert child.returncode == -signal.SIGKILL, child.stderr[-2000:]
+    (run,) = killed_root.iterdir()
+    assert (run / "model_2.pt").exists() and (run / "state_2.pt").exists()
+    assert not (run / "model_4.pt").exists()
+    assert len(_curve(run)) == KILL_AT  # iterations 0..2 logged before the kill
+
+    resumed = train_teacher(TrainConfig(**CONFIG), resume=run, progress=False)
+    assert resumed["exact_resume"] is True
+
+    whole_run = tmp_path / "whole" / os.listdir(tmp_path / "whole")[0]
+    assert _curve(run) == _curve(whole_run)
+    a = torch.load(whole_run / "model_5.pt", weights_only=False)
+    b = torch.load(run / "model_5.pt", weights_only=False)
+    for part in ("actor_state_dict", "critic_state_dict"):
+        for name, value in a[part].items():
+            assert torch.equal(value, b[part][name]), f"{part}.{name} differs after resume"
+    assert whole["last"]["mean_reward"] == resumed["last"]["mean_reward"]
+
+
+def test_resume_without_state_file_warns_and_continues(tmp_path, one_thread):
+    cfg = TrainConfig(**{**CONFIG, "iterations": 3})
+    first = train_teacher(cfg, tmp_path, progress=False)
+    run = tmp_path / os.listdir(tmp_path)[0]
+    for state in run.glob("state_*.pt"):
+        state.unlink()
+    with pytest.warns(UserWarning, match="not bit-exact"):
+        again = train_teacher(cfg, resume=run, progress=False, total_iterations=4)
+    assert again["exact_resume"] is False and again["iterations"] == 4
+    assert first["iterations"] == 3
