@@ -90,3 +90,26 @@ def test_teacher_width_mismatch_names_phase_and_width(teachers):
                       "privileged": torch.zeros(2, 50)}, batch_size=[2])
     with pytest.raises(TeacherMismatchError, match=r"phase 'brachiate'.*width 402"):
         load_teacher(teachers["brachiate"], obs, 23, "brachiate")
+
+
+def test_encoder_ablation_end_to_end(teachers, tmp_path):
+    import json
+
+    from sparsetrav.core.learn.ablation import ENCODER_VARIANTS, ablate_encoders
+
+    base = DistillConfig(task="traverse", teachers=teachers, num_envs=4, num_steps_per_env=4,
+                         gradient_length=4, distill_iterations=1,
+                         task_overrides=("terrain_variants=2",))
+    variants = [ENCODER_VARIANTS[0], ENCODER_VARIANTS[-1]]  # AME-2 + aux, blind
+    result = ablate_encoders(base, tmp_path / "runs", tmp_path / "out", eval_steps=6,
+                             variants=variants, progress=False)
+    saved = json.loads((tmp_path / "out" / "ablation.json").read_text())
+    assert saved["env_steps_per_student"] == 1 * 4 * 4
+    ame2, blind = saved["variants"]
+    assert ame2["encoder_params"] == 13824 and blind["encoder_params"] == 0
+    assert set(ame2["bc"]) == {"total", *PHASES}
+    assert ame2["centerline_probe"] >= 0 and ame2["centerline_head"] >= 0
+    assert blind["centerline_head"] is None
+    assert (tmp_path / "out" / "ablation.png").stat().st_size > 1000
+    assert "AME-2 (PC) + aux" in (tmp_path / "out" / "ablation.md").read_text()
+    assert len(result["variants"]) == 2
