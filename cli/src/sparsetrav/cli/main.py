@@ -11,6 +11,7 @@ import importlib.metadata as md
 
 import click
 
+from sparsetrav.cli.ablate_cmd import ablate
 from sparsetrav.cli.config_cmd import config
 from sparsetrav.cli.demo_cmd import demo, render
 from sparsetrav.cli.distill_cmd import distill
@@ -62,6 +63,7 @@ cli.add_command(lidar)
 cli.add_command(train)
 cli.add_command(distill)
 cli.add_command(evaluate)
+cli.add_command(ablate)
 
 
 if __name__ == "__main__":  # pragma: no cover
