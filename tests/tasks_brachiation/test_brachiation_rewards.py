@@ -213,3 +213,18 @@ def test_bad_config_names_the_field():
         JumpDownConfig(trigger_delay_s=(1.0, 0.5))
     with pytest.raises(ValueError, match=r"JumpUpConfig\.terrain_levels"):
         JumpUpConfig(terrain_levels=0)
+
+
+@pytest.mark.parametrize("task_cls, cfg_cls", [(JumpUp, JumpUpConfig),
+                                                (JumpDown, JumpDownConfig)])
+def test_fall_costs_200_on_the_falling_step_only(make_env, task_cls, cfg_cls):
+    env = make_env(task_cls, cfg_cls)
+    task = env.task
+    terms = {t.name: t for t in task.reward_terms()}
+    assert terms["fall"].weight == -200.0 and not terms["fall"].dt_scaled
+    assert (task.fall_event(env) == 0).all()  # standing / hanging: no fall
+    qpos = env.backend.qpos.clone()
+    qpos[0, 2] = task.config.fall_height - 0.05  # env 0's base below the fall height
+    env.backend.set_state(None, qpos, torch.zeros_like(env.backend.qvel))
+    assert task.fall_event(env).tolist() == [1.0, 0.0]
+    assert task.failures(env)["fell"].tolist() == [True, False]

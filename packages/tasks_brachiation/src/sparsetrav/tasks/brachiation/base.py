@@ -205,3 +205,7 @@ class LadderTask(Task):
 
     def fell(self, env) -> torch.Tensor:
         return env.base_pos[:, 2] < self.config.fall_height
+
+    def fall_event(self, env) -> torch.Tensor:
+        """(N,) 1.0 on the step the robot falls (a per-event reward term)."""
+        return self.fell(env).double()

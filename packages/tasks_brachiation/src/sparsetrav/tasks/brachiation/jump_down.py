@@ -31,6 +31,10 @@ term (weight, per second × dt or per event): definition
 - out_of_bounds (−200, per event): 1 on the step the episode ends with the
   base outside the ladder corridor.
 
+- fall (−200, per event; NOT in the paper's table): 1 on the step the base drops
+  below ``fall_height`` (as ducking's −200 and our jump-up/brachiate terms: a
+  fall must cost more than the limit terms an episode would still pay).
+
 Gating landing and root height on the trigger gives the trigger its meaning:
 before it, the block pays nothing for leaving the bar. Failures:
 ``out_of_bounds``; ``fell`` (base below ``fall_height``).
@@ -58,6 +62,8 @@ class JumpDownConfig(LadderTaskConfig):
     """Width of the root-height kernel [m]."""
     near_ground: float = 0.15
     """Feet below this height are "near the ground" for descent braking [m]."""
+    fall: float = -200.0
+    """Per event, on the step the robot falls (our addition, see the module docstring)."""
     upright_cos: float = 0.9
     """Cosine of the base tilt above which the robot counts as upright."""
     landing_contact: float = 5.0
@@ -176,6 +182,7 @@ class JumpDown(LadderTask):
                        dt_scaled=False),
             RewardTerm("out_of_bounds", self.out_of_bounds_reward, c.out_of_bounds_penalty,
                        dt_scaled=False),
+            RewardTerm("fall", self.fall_event, c.fall, dt_scaled=False),
         ]
 
     # -- terminations -------------------------------------------------------------------

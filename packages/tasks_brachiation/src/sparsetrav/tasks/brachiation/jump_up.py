@@ -37,6 +37,13 @@ term (weight, per second × dt or per event): definition
 - hang_bonus (5, × dt): 1 while hanging (both hooks loaded, feet free) for
   ``hold_s`` with base speed < ``still_speed`` (stable hang).
 
+- fall (−200, per event; NOT in the paper's table): 1 on the step the base drops
+  below ``fall_height``. The limit terms cost something every step, while the
+  progress events are collected in the first second; without a price on
+  falling, the first 30-min run (2026-12-13) learned to lunge at the bar and
+  fall after 1.3 s (episode length plateau 65 steps). Ducking carries the same
+  −200 in the paper.
+
 Failures: ``fell`` (base below ``fall_height``).
 """
 
@@ -78,6 +85,8 @@ class JumpUpConfig(LadderTaskConfig):
     grasp_load: float = 1.0
     hold_bonus: float = 1.0
     hang_bonus: float = 5.0
+    fall: float = -200.0
+    """Per event, on the step the robot falls (our addition, see the module docstring)."""
 
     def __post_init__(self) -> None:
         super().__post_init__()
@@ -182,6 +191,7 @@ class JumpUp(LadderTask):
             RewardTerm("grasp_load", self.grasp_load, c.grasp_load),
             RewardTerm("hold_bonus", self.hold_bonus, c.hold_bonus),
             RewardTerm("hang_bonus", self.hang_bonus, c.hang_bonus),
+            RewardTerm("fall", self.fall_event, c.fall, dt_scaled=False),
         ]
 
     # -- terminations -------------------------------------------------------------------
