@@ -14,6 +14,7 @@ import click
 from sparsetrav.cli.ablate_cmd import ablate
 from sparsetrav.cli.config_cmd import config
 from sparsetrav.cli.demo_cmd import demo, render
+from sparsetrav.cli.deploy_cmd import deploy
 from sparsetrav.cli.distill_cmd import distill
 from sparsetrav.cli.env_cmd import env
 from sparsetrav.cli.evaluate_cmd import evaluate
@@ -64,6 +65,7 @@ cli.add_command(train)
 cli.add_command(distill)
 cli.add_command(evaluate)
 cli.add_command(ablate)
+cli.add_command(deploy)
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -19,6 +19,7 @@ from sparsetrav.core.policy.metadata import (
     MetadataError,
     PolicyMetadata,
     check_compatible,
+    check_joint_order,
     metadata_from_env,
 )
 
@@ -34,6 +35,7 @@ __all__ = [
     "TorchScriptPolicy",
     "ZeroPolicy",
     "check_compatible",
+    "check_joint_order",
     "load_policy",
     "metadata_from_env",
 ]

@@ -234,14 +234,7 @@ def check_compatible(meta: PolicyMetadata, env) -> None:
     other = metadata_from_env(env, meta.recurrent, input_order=tuple(
         meta.observation["input_order"]), lidar_group=meta.observation.get("lidar_group"))
     fix = "export the policy from an env of the same robot and task, or evaluate it on one"
-    if meta.joint_names != other.joint_names:
-        pairs = zip(meta.joint_names, other.joint_names, strict=False)
-        first = next((i for i, (a, b) in enumerate(pairs) if a != b),
-                     min(len(meta.joint_names), len(other.joint_names)))
-        raise MetadataError(
-            f"metadata.joint_names differs from the env's joint order at index {first} "
-            f"({_at(meta.joint_names, first)!r} vs the env's {_at(other.joint_names, first)!r}); "
-            f"actions would drive the wrong joints. {fix}")
+    check_joint_order(meta, other.joint_names, owner="the env", fix=fix)
     if meta.action_joints != other.action_joints:
         raise MetadataError(f"metadata.action_joints {list(meta.action_joints)} differ from the "
                             f"env's {list(other.action_joints)}. {fix}")
@@ -262,6 +255,21 @@ def check_compatible(meta: PolicyMetadata, env) -> None:
         if list(got.get(group, [])) != list(shape):
             raise MetadataError(f"metadata.observation.groups[{group!r}]={shape} but the env "
                                 f"gives {got.get(group)}. {fix}")
+
+
+def check_joint_order(meta: PolicyMetadata, names: tuple[str, ...], *, owner: str,
+                      fix: str) -> None:
+    """Refuse ``meta`` if its ``joint_names`` are not exactly ``names`` (the order of
+    ``owner``: an env, a robot config, a robot), naming the first differing index."""
+    if tuple(meta.joint_names) == tuple(names):
+        return
+    pairs = zip(meta.joint_names, names, strict=False)
+    first = next((i for i, (a, b) in enumerate(pairs) if a != b),
+                 min(len(meta.joint_names), len(names)))
+    raise MetadataError(
+        f"metadata.joint_names differs from {owner}'s joint order at index {first} "
+        f"({_at(meta.joint_names, first)!r} vs {owner}'s {_at(names, first)!r}); "
+        f"actions would drive the wrong joints. {fix}")
 
 
 def _at(seq, i):

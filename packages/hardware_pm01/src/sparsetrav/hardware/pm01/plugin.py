@@ -1,9 +1,13 @@
-"""Registers the PM-01 (robot model, scenes, actuator table) with sparsetrav's plugin system."""
+"""Registers the PM-01 (robot model, scenes, actuator table) and its deploy transports
+(``sim``: MuJoCo in-process, ``udp``: the wire protocol) with sparsetrav's plugin system."""
 
 from __future__ import annotations
 
-from sparsetrav.core.plugins import RobotSpec, hookimpl
+from sparsetrav.core.plugins import HardwareSpec, RobotSpec, hookimpl
 from sparsetrav.hardware.pm01.actuation_params import pm01_actuation_config, pm01_joint_table
+from sparsetrav.hardware.pm01.deploy.sim_robot import SimRobotConfig
+from sparsetrav.hardware.pm01.deploy.transport import SimTransport
+from sparsetrav.hardware.pm01.deploy.udp import UdpConfig, UdpTransport
 from sparsetrav.hardware.pm01.model import (
     JOINT_NAMES,
     PM01ModelConfig,
@@ -61,3 +65,18 @@ PM01 = RobotSpec(
 @hookimpl
 def register_robots() -> list[RobotSpec]:
     return [PM01]
+
+
+TRANSPORTS = [
+    HardwareSpec(name="sim", summary="deploy transport: the MuJoCo PM-01 in this process, "
+                 "lock-step with the loop (robot spec + actuation pipeline + lidar sensor)",
+                 config=SimRobotConfig, factory=SimTransport.from_config),
+    HardwareSpec(name="udp", summary="deploy transport: the sparsetrav UDP protocol v1 to a "
+                 "robot bridge or `sparsetrav deploy sim-robot` (docs/deploy_protocol.md)",
+                 config=UdpConfig, factory=UdpTransport),
+]
+
+
+@hookimpl
+def register_hardware() -> list[HardwareSpec]:
+    return list(TRANSPORTS)
