@@ -9,9 +9,11 @@ from __future__ import annotations
 
 import torch
 
-from sparsetrav.tasks.brachiation.geometry import to_yaw_frame, yaw
+from sparsetrav.core.policy.observation import goal_command
 
 COMMAND_DIM = 3
+COMMAND_LAYOUT = tuple({"name": n, "size": 1} for n in ("goal_x", "goal_y", "trigger"))
+"""The command fields, as the exported metadata's ``observation.command`` lists them."""
 
 
 class GoalCommand:
@@ -41,7 +43,7 @@ class GoalCommand:
         return torch.linalg.norm(points[..., :2] - goal, dim=-1)
 
     def observation(self, env) -> torch.Tensor:
-        rel = torch.zeros(env.num_envs, 3, dtype=torch.float64)
-        rel[:, :2] = self.goal_xy - env.base_pos[:, :2]
-        rel = to_yaw_frame(rel, yaw(env.base_quat))
-        return torch.cat([rel[:, :2], self.trigger[:, None].double()], dim=1)
+        """(N, 3) goal x, y in the base yaw frame [m] and the trigger: the formula a deploy
+        loop uses too (one code path, ``sparsetrav.core.policy.observation``)."""
+        return goal_command(COMMAND_LAYOUT, self.goal_xy, env.base_pos, env.base_quat,
+                            self.trigger)
