@@ -12,7 +12,8 @@ Call order, per control step (50 Hz) and per physics substep (200 Hz)::
 
 1. PD on the measured position ``q + δ`` (zero offset) toward the latched targets;
 2. the DC-motor envelope with the battery factor ν_{t-1};
-3. torque scale and bias ``s τ + b``;
+3. torque scale and bias ``s τ + b``, then the thermal derating ``× (1 - k I)``
+   (a model extension, off at its neutral ``k = 0``);
 4. the effort clip ±effort_limit (always on: the actuator's range);
 5. battery and thermal steps from the applied torque.
 
@@ -39,6 +40,7 @@ from sparsetrav.core.actuation.base import (
 )
 from sparsetrav.core.actuation.battery import BatteryParams, BatterySagModel
 from sparsetrav.core.actuation.dc_motor import DCMotorEnvelope, DCMotorParams
+from sparsetrav.core.actuation.delay import ActuationDelay, ActuationDelayParams
 from sparsetrav.core.actuation.joint_table import JointActuatorTable
 from sparsetrav.core.actuation.pd import PDController, PDParams
 from sparsetrav.core.actuation.target_filter import (
@@ -59,6 +61,7 @@ class ActuationConfig:
             battery and thermal models step "at the simulation rate").
         substeps: physics steps per control step. 4 (50 Hz policy).
         pd, dc_motor, battery, thermal, target_filter, offsets: model params.
+        delay: actuation delay (a model extension; neutral ``steps=0``).
     """
 
     dt: float = DEFAULT_SIM_DT
@@ -69,6 +72,7 @@ class ActuationConfig:
     thermal: ThermalParams = field(default_factory=ThermalParams)
     target_filter: TargetFilterParams = field(default_factory=TargetFilterParams)
     offsets: ActuatorOffsetsParams = field(default_factory=ActuatorOffsetsParams)
+    delay: ActuationDelayParams = field(default_factory=ActuationDelayParams)
 
     def __post_init__(self) -> None:
         if not (isinstance(self.dt, int | float) and self.dt > 0):
@@ -101,7 +105,7 @@ class ActuationPipeline:
         joints: joint table on the pipeline's device and dtype.
         pd, dc_motor, battery, thermal_model, target_filter, offsets: the models.
         models: the same by spec name (``pd``, ``dc_motor``, ``battery_sag``,
-            ``thermal``, ``target_filter``, ``actuator_offsets``).
+            ``thermal``, ``target_filter``, ``actuator_offsets``, ``actuation_delay``).
         targets: ``(N, J)`` rad, filtered targets latched by :meth:`set_targets`
             (the default pose until the first call, and after reset).
         desired_torque: ``(N, J)`` N·m, PD output before any limit (last substep).
@@ -130,6 +134,7 @@ class ActuationPipeline:
         self.thermal_model = ThermalModel(config.thermal, **common)
         self.target_filter = JointTargetFilter(config.target_filter, **common)
         self.offsets = ActuatorOffsets(config.offsets, **common)
+        self.delay = ActuationDelay(config.delay, **common)
         self.models: dict[str, ActuatorLimitModel] = {
             "pd": self.pd,
             "dc_motor": self.dc_motor,
@@ -137,6 +142,7 @@ class ActuationPipeline:
             "thermal": self.thermal_model,
             "target_filter": self.target_filter,
             "actuator_offsets": self.offsets,
+            "actuation_delay": self.delay,
         }
         self.joints = self.pd.joints
         self.num_envs = num_envs
@@ -150,6 +156,7 @@ class ActuationPipeline:
         self.desired_torque = zeros()
         self.applied_torque = zeros()
         self.abs_torque = zeros()
+        self._derate = zeros()  # scratch of the thermal derating factor
         self._seen_target = zeros()  # targets - δ, latched per control step
         self._latched_version = -1
         self._latch()
@@ -192,7 +199,10 @@ class ActuationPipeline:
         """
         self._check("targets", targets)
         result = self.target_filter.apply(targets)
-        self.targets.copy_(result.targets)
+        if self.delay.active:  # the drives act on older targets (a model extension)
+            self.targets.copy_(self.delay.push(result.targets))
+        else:
+            self.targets.copy_(result.targets)
         self._latch()
         return result
 
@@ -231,6 +241,10 @@ class ActuationPipeline:
         else:
             tau.copy_(desired)
         offsets.apply_torque_error(tau)  # s τ + b; no-op when disabled
+        thermal = self.thermal_model
+        if thermal.derating_active:  # hot windings deliver less torque (a model extension)
+            torch.mul(thermal.state, thermal.derating, out=self._derate)
+            tau.mul_(self._derate.neg_().add_(1.0))
         dc_motor.clip_effort(tau)
 
         abs_tau = torch.abs(tau, out=self.abs_torque)

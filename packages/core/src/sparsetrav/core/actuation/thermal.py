@@ -30,15 +30,23 @@ class ThermalParams:
         tau_stall: load-ratio reference torque τ_stall, N·m. 40.
         t_charge: charge time constant T_ch, s. 1.
         t_leak: leak time constant T_leak, s. 5.
+        derating: torque lost at I = 1, fraction in [0, 1): delivered torque ×
+            (1 - derating · I) on thermal joints (a model extension, sysid effect
+            ``thermal_derating``; the paper's model only observes I). 0.
     """
 
     enabled: bool = True
     tau_stall: float = 40.0
     t_charge: float = 1.0
     t_leak: float = 5.0
+    derating: float = 0.0
 
     def __post_init__(self) -> None:
-        check_fields(self, positive=("tau_stall", "t_charge", "t_leak"))
+        check_fields(self, positive=("tau_stall", "t_charge", "t_leak"),
+                     nonnegative=("derating",))
+        if self.derating >= 1.0:
+            raise ValueError(f"ThermalParams.derating must be < 1 (a fraction of torque), "
+                             f"got {self.derating!r}")
 
 
 class ThermalModel(ActuatorLimitModel):
@@ -49,10 +57,13 @@ class ThermalModel(ActuatorLimitModel):
         charge_gain: ``(N, J)`` 1/(N·m), dt / (T_ch τ_stall) on thermal joints, else 0
             (stored per env, not broadcast from ``(J,)``: broadcasting ops are slower).
         decay: ``1 - dt / T_leak`` per step.
+        derating: ``(N, 1)`` per-env derating fraction (reset value ``params.derating``).
     """
 
     params_type = ThermalParams
     state_names = ("state",)
+    per_env_parameter_names = ("derating",)
+    nonnegative_parameters = frozenset(per_env_parameter_names)
 
     def _check_params(self, params: ThermalParams) -> None:
         if self.dt >= params.t_leak:
@@ -62,12 +73,19 @@ class ThermalModel(ActuatorLimitModel):
     def _allocate(self) -> None:
         self.state = self._zeros(self.num_envs, self.num_joints)
         self.charge_gain = self._zeros(self.num_envs, self.num_joints)
+        self.derating = self._full((self.num_envs, 1), self.params.derating)
 
     def _refresh(self) -> None:
         p = self.params
         mask = self.joints.thermal_mask.to(self.dtype).expand_as(self.charge_gain)
         torch.mul(mask, self.dt / (p.t_charge * p.tau_stall), out=self.charge_gain)
         self.decay = 1.0 - self.dt / p.t_leak
+        self._derating_any = bool((self.derating > 0).any())
+
+    @property
+    def derating_active(self) -> bool:
+        """Whether the torque derating acts (enabled and some env's ``derating > 0``)."""
+        return self.enabled and self._derating_any
 
     def reset(self, env_ids: EnvIds = None) -> None:
         self.state[resolve_env_ids(env_ids)] = 0.0

@@ -120,8 +120,10 @@ def apply_startup(backend, pipeline, cfg: StartupRandomization, robot_bodies: to
     frictionloss[:] *= _uniform(frictionloss.shape, cfg.joint_friction_scale, gen)
     backend.set_const()
     pd = pipeline.models["pd"]
-    pd.randomize_uniform("kp_scale", *cfg.pd_gain_scale, generator=gen)
-    pd.randomize_uniform("kd_scale", *cfg.pd_gain_scale, generator=gen)
+    # Ranges are about the params' nominal (1 by default; a sysid model extension moves it).
+    kp, kd = pd.params.kp_scale, pd.params.kd_scale
+    pd.randomize_uniform("kp_scale", *(kp * v for v in cfg.pd_gain_scale), generator=gen)
+    pd.randomize_uniform("kd_scale", *(kd * v for v in cfg.pd_gain_scale), generator=gen)
 
 
 def apply_reset_actuation(pipeline, cfg: ResetRandomization, env_ids: torch.Tensor,
@@ -130,12 +132,19 @@ def apply_reset_actuation(pipeline, cfg: ResetRandomization, env_ids: torch.Tens
     motor, offsets = pipeline.models["dc_motor"], pipeline.models["actuator_offsets"]
     motor.randomize_uniform("effort_scale", *cfg.effort_scale, env_ids=env_ids, generator=gen)
     motor.randomize_uniform("velocity_scale", *cfg.velocity_scale, env_ids=env_ids, generator=gen)
-    offsets.randomize_uniform("torque_scale", *cfg.torque_scale, env_ids=env_ids, generator=gen)
-    offsets.randomize_uniform("torque_bias", *cfg.torque_bias, env_ids=env_ids, generator=gen)
-    offsets.randomize_uniform("zero_offset", *cfg.motor_zero_offset, env_ids=env_ids,
-                              generator=gen)
-    pipeline.models["battery_sag"].randomize_uniform("k_sag_scale", *cfg.k_sag_scale,
-                                                     env_ids=env_ids, generator=gen)
+    # Ranges are about the params' nominal (neutral by default, where this is exact; a sysid
+    # model extension moves the nominal and the draws follow it).
+    nominal, battery = offsets.params, pipeline.models["battery_sag"]
+    offsets.randomize_uniform("torque_scale", *(nominal.torque_scale * v for v in cfg.torque_scale),
+                              env_ids=env_ids, generator=gen)
+    offsets.randomize_uniform("torque_bias", *(nominal.torque_bias + v for v in cfg.torque_bias),
+                              env_ids=env_ids, generator=gen)
+    offsets.randomize_uniform("zero_offset",
+                              *(nominal.zero_offset + v for v in cfg.motor_zero_offset),
+                              env_ids=env_ids, generator=gen)
+    battery.randomize_uniform("k_sag_scale",
+                              *(battery.params.k_sag_scale * v for v in cfg.k_sag_scale),
+                              env_ids=env_ids, generator=gen)
 
 
 def perturb_initial_state(qpos: torch.Tensor, qvel: torch.Tensor, cfg: InitialStateRandomization,

@@ -37,6 +37,7 @@ from sparsetrav.core.env.task import Task
 from sparsetrav.core.plugins import Registry, get_registry
 from sparsetrav.core.sim import CpuBackend, SimConfig
 from sparsetrav.core.sim.actuated import ActuatedRobot
+from sparsetrav.core.sysid.extension import load_extension
 
 ACTION_CLIP = 10.0  # raw policy outputs beyond this are clipped (before scaling)
 
@@ -50,6 +51,7 @@ class EnvConfig:
         default_factory=DomainRandomizationConfig)
     curriculum: CurriculumConfig = dataclasses.field(default_factory=CurriculumConfig)
     rewards: BaseRewardConfig = dataclasses.field(default_factory=BaseRewardConfig)
+    model_extension: str = ""  # a sysid fitted.yaml applied to actuation and model ("" = none)
 
     def __post_init__(self) -> None:
         if self.num_envs < 1:
@@ -73,12 +75,15 @@ class SparsetravEnv(VecEnv):
 
         spec = task.build_scene(self)
         self.model = spec.compile()
+        extension = load_extension(cfg.model_extension, self.registry)
+        extension.apply_model(self.model, self.robot.joint_names)
         self.backend = CpuBackend(self.model, self.num_envs, cfg.sim)
         joints = self.robot.joint_table()
         # The actuation models step at the physics rate, so they take their timing from
         # the sim config (a validation profile may change dt and substeps).
         actuation = dataclasses.replace(self.robot.actuation(), dt=cfg.sim.dt,
                                         substeps=cfg.sim.substeps)
+        actuation = extension.apply_actuation(actuation)
         self.pipeline = ActuationPipeline(actuation, num_envs=self.num_envs, joints=joints)
         self.actuated = ActuatedRobot(self.backend, self.pipeline)
         self.dt = cfg.sim.control_dt

@@ -1,0 +1,75 @@
+"""The actuation-side effect library (registered by sparsetrav-core through ``register_effects``).
+
+Each effect writes into the actuation pipeline's own params dataclasses (or
+MuJoCo's joint friction fields), scalar over all joints: one parameter per
+physical quantity keeps the penalised fit honest on short logs; per-joint
+structure that remains is what the "unexplained" report is for.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from sparsetrav.core.sysid.effect import Effect, EffectParam, replace_in
+
+
+def _scale(cfg, v):
+    return replace_in(cfg, "offsets", torque_scale=float(v["scale"]))
+
+
+def _bias(cfg, v):
+    return replace_in(cfg, "offsets", torque_bias=float(v["bias"]))
+
+
+def _zero(cfg, v):
+    return replace_in(cfg, "offsets", zero_offset=float(v["offset"]))
+
+
+def _pd(cfg, v):
+    return replace_in(cfg, "pd", kp_scale=float(v["kp_scale"]), kd_scale=float(v["kd_scale"]))
+
+
+def _delay(cfg, v):
+    return replace_in(cfg, "delay", steps=round(v["steps"]))
+
+
+def _battery(cfg, v):
+    return replace_in(cfg, "battery", k_sag_scale=float(v["k_sag_scale"]))
+
+
+def _thermal(cfg, v):
+    return replace_in(cfg, "thermal", derating=float(v["derating"]))
+
+
+def _friction(model, v, dof_ids) -> None:
+    """MuJoCo's own joint friction: ``dof_frictionloss`` (Coulomb) and ``dof_damping``."""
+    ids = np.asarray(dof_ids, dtype=np.int64)
+    model.dof_frictionloss[ids] += float(v["coulomb"])
+    model.dof_damping[ids] += float(v["viscous"])
+
+
+ACTUATION_EFFECTS: tuple[Effect, ...] = (
+    Effect("battery_sag", "battery", "battery sag stronger or weaker than modelled (k_sag scale)",
+           (EffectParam("k_sag_scale", 1.0, 0.1, 4.0, resolution=0.05),), apply_actuation=_battery),
+    Effect("thermal_derating", "actuator",
+           "hot windings deliver less torque: tau x (1 - k I) on the thermal joints",
+           (EffectParam("derating", 0.0, 0.0, 0.6, resolution=0.02),), apply_actuation=_thermal),
+    Effect("torque_scale", "actuator", "delivered torque scaled (torque-constant error)",
+           (EffectParam("scale", 1.0, 0.5, 1.5, resolution=0.01),), apply_actuation=_scale),
+    Effect("torque_bias", "actuator", "constant torque offset on every joint",
+           (EffectParam("bias", 0.0, -5.0, 5.0, "N·m", resolution=0.1),), apply_actuation=_bias),
+    Effect("motor_zero_offset", "dynamics", "encoder zero off: the drive sees q + delta",
+           (EffectParam("offset", 0.0, -0.1, 0.1, "rad", resolution=0.005),),
+           apply_actuation=_zero),
+    Effect("joint_friction", "dynamics", "joint Coulomb + viscous friction (MuJoCo dof fields)",
+           (EffectParam("coulomb", 0.0, 0.0, 10.0, "N·m", resolution=0.1),
+            EffectParam("viscous", 0.0, 0.0, 5.0, "N·m·s/rad", resolution=0.05)),
+           apply_model=_friction),
+    Effect("actuation_delay", "actuator", "targets reach the drives whole control steps late",
+           (EffectParam("steps", 0, 0, 6, "control steps", integer=True, resolution=1),),
+           apply_actuation=_delay),
+    Effect("pd_gain_mismatch", "actuator", "PD stiffness and damping differ from the table",
+           (EffectParam("kp_scale", 1.0, 0.5, 1.5, resolution=0.02),
+            EffectParam("kd_scale", 1.0, 0.3, 2.0, resolution=0.05)),
+           apply_actuation=_pd),
+)

@@ -1,0 +1,122 @@
+"""``analyze_log``: read a log, build the baseline and its replay channels, find effects, summarise.
+
+The baseline comes from the log itself: ``/sparsetrav/config`` names the robot
+(``robot``), its gain profile (``gains``) and the actuation config in force
+(``actuation``, the ActuationConfig as YAML); missing keys fall back to the
+robot plugin's defaults. Channels that the log cannot feed are skipped with a
+note (no effort → no actuator channel, no battery topic → no battery channel).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from sparsetrav.core.actuation import ActuationConfig
+from sparsetrav.core.config.schema import from_data
+from sparsetrav.core.logs import LogFormatError, RobotLog, read_log
+from sparsetrav.core.sysid.channels import ActuatorChannel, BatteryChannel, Channel
+from sparsetrav.core.sysid.extension import ModelExtension
+from sparsetrav.core.sysid.finder import FinderResult, find_effects
+from sparsetrav.core.sysid.library import load_library
+from sparsetrav.core.sysid.unexplained import find_unexplained
+
+MIN_DURATION_S = 8.0  # 4 folds of at least 2 s
+RATE_TOLERANCE = 0.2
+
+
+@dataclass
+class Analysis:
+    """Everything the report and ``summary.json`` are made of."""
+
+    log: RobotLog
+    baseline: ActuationConfig
+    channels: dict[str, Channel]
+    result: FinderResult
+    summary: dict
+    extension: ModelExtension
+    notes: list[str] = field(default_factory=list)
+
+
+def _check(log: RobotLog, base: ActuationConfig) -> None:
+    """Units and rates: raise naming the quantity, what it looks like and what is expected."""
+    if log.duration < MIN_DURATION_S:
+        raise LogFormatError(f"log {log.path}: {log.duration:.1f} s of joint states; at least "
+                             f"{MIN_DURATION_S:.0f} s are needed (4 held-out time blocks)")
+    rate = 1.0 / float(np.median(np.diff(log.t)))
+    want = 1.0 / base.control_dt
+    if abs(rate - want) > RATE_TOLERANCE * want:
+        raise LogFormatError(f"log {log.path}: /joint_states at {rate:.1f} Hz; the robot's "
+                             f"control rate is {want:.0f} Hz (record every control step)")
+    if np.abs(log.q).max() > 4 * np.pi:
+        raise LogFormatError(f"log {log.path}: /joint_states positions reach "
+                             f"{np.abs(log.q).max():.0f}; radians are expected (degrees?)")
+    if log.voltage.size:
+        v = float(np.nanmedian(log.voltage))
+        if not 0.3 * base.battery.v_nom <= v <= 1.5 * base.battery.v_nom:
+            raise LogFormatError(f"log {log.path}: /battery voltage median {v:g}; volts near "
+                                 f"V_nom = {base.battery.v_nom:g} V are expected (mV?)")
+
+
+def baseline_of(log: RobotLog, registry) -> tuple[object, ActuationConfig, object]:
+    """(robot spec, baseline ActuationConfig, joint table) named by the log's config."""
+    robot_name = log.config.get("robot", "pm01")
+    try:
+        robot = registry.get("robot", robot_name)
+    except Exception as err:
+        raise LogFormatError(f"log {log.path}: /sparsetrav/config names robot {robot_name!r}, "
+                             f"which is not registered ({err})") from None
+    base = robot.actuation()
+    if isinstance(log.config.get("actuation"), dict):
+        base = from_data(ActuationConfig, log.config["actuation"])
+    gains = log.config.get("gains", "policy")
+    return robot, base, robot.joint_table(gains=gains)
+
+
+def analyze_log(path, topic_map=None, registry=None, seed: int = 0) -> Analysis:
+    """Read, check, replay and search; no files written (see :mod:`.output`)."""
+    from sparsetrav.core.plugins import get_registry
+
+    registry = registry or get_registry()
+    first = read_log(path, topic_map)
+    robot, base, joints = baseline_of(first, registry)
+    log = read_log(path, topic_map, expected_joints=robot.joint_names)
+    _check(log, base)
+    library = load_library(registry)
+    channels: dict[str, Channel] = {}
+    notes = []
+    if log.has_effort:
+        channels["actuator"] = ActuatorChannel(log, base, joints, library)
+    else:
+        notes.append("actuator channel skipped: /joint_states carries no effort")
+    if log.voltage.size and log.has_effort:
+        channels["battery"] = BatteryChannel(log, base, joints, library)
+    else:
+        notes.append("battery channel skipped: needs /battery voltage and joint effort")
+    for chan in ("dynamics", "lidar"):
+        names = sorted(e.name for e in library.values() if e.channel == chan)
+        if names:
+            notes.append(f"{chan} channel: no replay in this version; its effects "
+                         f"({', '.join(names)}) are not searched")
+    result = find_effects(channels, library, seed=seed)
+    return Analysis(log=log, baseline=base, channels=channels, result=result,
+                    summary=summarize(result, log), notes=notes,
+                    extension=ModelExtension(tuple((a.effect, a.values)
+                                                   for a in result.accepted)))
+
+
+def summarize(result: FinderResult, log: RobotLog) -> dict:
+    """The ``summary.json`` object (schema in docs/sysid.md)."""
+    effects = [{"name": a.effect.name, "params": dict(a.values),
+                "intervals": {k: list(v) for k, v in a.intervals.items()},
+                "heldout_gain": dict(a.heldout_gain)} for a in result.accepted]
+    unexplained, channels = [], {}
+    for name, st in result.states.items():
+        base = st.baseline_residual
+        held = st.fit.fold_residual if st.fit is not None else base
+        channels[name] = {"baseline_rmse": float(np.sqrt(np.mean(base ** 2))),
+                          "extended_rmse": float(np.sqrt(np.mean(held ** 2)))}
+        unexplained += find_unexplained(name, st.residual, st.channel.times, st.channel.joint,
+                                        log.joint_names)
+    return {"effects": effects, "unexplained": unexplained, "channels": channels}

@@ -1,0 +1,201 @@
+"""Replay channels: the baseline (plus candidate effects) against what the log measured.
+
+A channel turns B candidate parameter sets into B residual vectors over the
+same rows (one row per sample and joint), so the finder can fit, cross-validate
+and bootstrap without knowing the physics. Rows carry a time (for folds and
+blocks) and a joint index (for the "unexplained" report).
+
+* ``actuator``: torque predicted by the actuation pipeline from the commanded
+  targets and the measured q, q̇ (battery factor from the measured voltage,
+  thermal state replayed from the measured torques) minus the measured effort.
+* ``battery``: voltage predicted by the battery model from the measured torques
+  minus the measured voltage.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections import defaultdict
+from collections.abc import Mapping, Sequence
+
+import numpy as np
+import torch
+
+from sparsetrav.core.actuation import ActuationConfig, ActuationPipeline, BatterySagModel
+from sparsetrav.core.actuation.thermal import ThermalModel
+from sparsetrav.core.logs import RobotLog
+from sparsetrav.core.sysid.effect import Effect
+
+Values = Mapping[str, Mapping[str, float]]  # effect name -> param -> value
+
+# Per-env parameters: written per env, so candidates that differ only here share a pass.
+_PER_ENV = {("pd", "kp_scale"), ("pd", "kd_scale"), ("offsets", "torque_scale"),
+            ("offsets", "torque_bias"), ("offsets", "zero_offset"), ("battery", "k_sag_scale"),
+            ("thermal", "derating")}
+
+
+def command_index(log: RobotLog) -> np.ndarray:
+    """(T,) index of the command in force at each joint state (latest issued by t + dt/2)."""
+    dt = float(np.median(np.diff(log.t))) if log.t.size > 1 else 0.02
+    idx = np.searchsorted(log.cmd_t, log.t + 0.5 * dt, side="right") - 1
+    return np.clip(idx, 0, log.cmd_t.size - 1)
+
+
+def substep_torques(log: RobotLog, base: ActuationConfig, joints) -> np.ndarray:
+    """(T, substeps, J) |torque| per physics substep, estimated from the log.
+
+    The log holds one torque per control step (the first substep's); a target
+    step makes that one the largest of its step, so using it for all substeps
+    over-predicts battery sag and heating. The within-step change is taken from
+    the baseline pipeline at states interpolated between samples and added to
+    the measured torque, which stays the anchor.
+    """
+    t, j = log.q.shape
+    n = base.substeps
+    pipe = ActuationPipeline(base, num_envs=n, joints=joints)
+    cmd = torch.from_numpy(log.cmd_q[command_index(log)])
+    q, qd = np.nan_to_num(log.q), np.nan_to_num(log.qd)
+    frac = (np.arange(n) / n)[:, None]
+    effort = np.nan_to_num(log.effort)
+    out = np.zeros((t, n, j))
+    for k in range(t):
+        k1 = min(k + 1, t - 1)
+        qs = torch.from_numpy(q[k] + frac * (q[k1] - q[k]))
+        qds = torch.from_numpy(qd[k] + frac * (qd[k1] - qd[k]))
+        pipe.set_targets(cmd[k].expand(n, j))
+        tau = pipe.torque(qs, qds).numpy()
+        out[k] = np.abs(effort[k][None] + tau - tau[:1])
+    return out
+
+
+class Channel:
+    """Base: ``rows`` residuals per candidate. Attributes: name, unit, times (R,), joint (R,)."""
+
+    name = ""
+    unit = ""
+    times: np.ndarray
+    joint: np.ndarray
+
+    def residuals(self, candidates: Sequence[Values]) -> np.ndarray:
+        """(B, R) residuals, one row per candidate."""
+        raise NotImplementedError
+
+
+class _ActuationChannel(Channel):
+    def __init__(self, log: RobotLog, base: ActuationConfig, joints, effects: Mapping[str, Effect]):
+        self.log, self.base, self.joints, self.effects = log, base, joints, effects
+
+    def _config(self, values: Values) -> ActuationConfig:
+        cfg = self.base
+        for name, params in values.items():
+            effect = self.effects[name]
+            cfg = effect.apply_actuation(cfg, effect.check(params))
+        return cfg
+
+    def _grouped(self, candidates: Sequence[Values]):
+        """Configs grouped by their scalar (non-per-env) part; yields (indices, configs)."""
+        groups: dict[object, list[int]] = defaultdict(list)
+        configs = [self._config(v) for v in candidates]
+        for i, c in enumerate(configs):
+            neutral = c
+            for section, field in _PER_ENV:
+                sub = getattr(self.base, section)
+                neutral = dataclasses.replace(neutral, **{section: dataclasses.replace(
+                    getattr(neutral, section), **{field: getattr(sub, field)})})
+            groups[neutral].append(i)
+        for key, idx in groups.items():
+            yield key, idx, [configs[i] for i in idx]
+
+    @staticmethod
+    def _set_per_env(pipeline: ActuationPipeline, configs: list[ActuationConfig]) -> None:
+        models = {"pd": pipeline.pd, "offsets": pipeline.offsets, "battery": pipeline.battery,
+                  "thermal": pipeline.thermal_model}
+        for section, field in _PER_ENV:
+            column = torch.tensor([getattr(getattr(c, section), field) for c in configs],
+                                  dtype=torch.float64)
+            model = models[section]
+            shape = model.per_env_parameters()[field].shape
+            model.set_parameter(field, column.view(-1, 1) if len(shape) == 2 else column)
+
+
+class ActuatorChannel(_ActuationChannel):
+    name, unit = "actuator", "N·m"
+
+    def __init__(self, log, base, joints, effects):
+        super().__init__(log, base, joints, effects)
+        t, j = log.q.shape
+        self.times = np.repeat(log.t, j)
+        self.joint = np.tile(np.arange(j), t)
+        self._cmd = torch.from_numpy(log.cmd_q[command_index(log)])
+        self._q = torch.from_numpy(log.q)
+        self._qd = torch.from_numpy(np.nan_to_num(log.qd))
+        self._meas = np.nan_to_num(log.effort)
+        self._nu = None
+        if log.voltage.size:
+            v = np.interp(log.t, log.battery_t, log.voltage)
+            self._nu = torch.from_numpy(v / base.battery.v_nom)
+        self._thermal = self._replay_thermal(base, joints, substep_torques(log, base, joints))
+
+    @staticmethod
+    def _replay_thermal(base, joints, torques: np.ndarray) -> torch.Tensor:
+        """(T, J) thermal state I before each sample, stepped from the substep torques."""
+        model = ThermalModel(base.thermal, num_envs=1, joints=joints, dt=base.dt)
+        out = torch.zeros((torques.shape[0], torques.shape[2]), dtype=torch.float64)
+        tau = torch.from_numpy(torques)
+        for k in range(tau.shape[0]):
+            out[k] = model.state[0]
+            for i in range(base.substeps):
+                model.step(tau[k, i:i + 1])
+        return out
+
+    def measured_of(self, joint: int) -> np.ndarray:
+        """(T,) the measured series of ``joint`` (for plots)."""
+        return self._meas[:, joint]
+
+    def residuals(self, candidates: Sequence[Values]) -> np.ndarray:
+        t, j = self.log.q.shape
+        pred = np.zeros((len(candidates), t, j))
+        for key, idx, configs in self._grouped(candidates):
+            pipe = ActuationPipeline(key, num_envs=len(idx), joints=self.joints)
+            self._set_per_env(pipe, configs)
+            n = len(idx)
+            out = np.zeros((n, t, j))
+            battery_on = pipe.battery.enabled and self._nu is not None
+            for k in range(t):
+                pipe.set_targets(self._cmd[k].expand(n, j))
+                if battery_on:
+                    pipe.battery.nu_prev.fill_(float(self._nu[k]))
+                pipe.thermal_model.state.copy_(self._thermal[k].expand(n, j))
+                out[:, k] = pipe.torque(self._q[k].expand(n, j), self._qd[k].expand(n, j))
+            pred[idx] = out
+        return (pred - self._meas[None]).reshape(len(candidates), -1)
+
+
+class BatteryChannel(_ActuationChannel):
+    name, unit = "battery", "V"
+
+    def __init__(self, log, base, joints, effects):
+        super().__init__(log, base, joints, effects)
+        self._v = np.interp(log.t, log.battery_t, log.voltage)
+        self.times = log.t.copy()
+        self.joint = np.full(log.t.size, -1)
+        self._load = torch.from_numpy(substep_torques(log, base, joints).sum(2))
+
+    def measured_of(self, joint: int) -> np.ndarray:
+        return self._v
+
+    def residuals(self, candidates: Sequence[Values]) -> np.ndarray:
+        out = np.zeros((len(candidates), self.log.t.size))
+        for key, idx, configs in self._grouped(candidates):
+            n = len(idx)
+            model = BatterySagModel(key.battery, num_envs=n, joints=self.joints, dt=key.dt)
+            model.set_parameter("k_sag_scale",
+                                torch.tensor([c.battery.k_sag_scale for c in configs]))
+            model.voltage.fill_(float(self._v[0]))  # a log starts mid-run: from its first reading
+            pred = np.zeros((n, self.log.t.size))
+            for k in range(self.log.t.size):
+                pred[:, k] = model.voltage.numpy()
+                for i in range(key.substeps):
+                    model.step(self._load[k, i].expand(n))
+            out[idx] = pred - self._v[None]
+        return out

@@ -1,0 +1,176 @@
+"""Name the cause: forward-stepwise selection of library effects by held-out gain.
+
+Per step, every remaining effect is fitted jointly with the effects already
+accepted on its channel, on training folds (contiguous time blocks), and
+scored on the held-out blocks. The best one is accepted only if its held-out
+gain over the current model beats the null threshold: the quantile of the
+gain the same fit reaches on a parametric bootstrap of the baseline residual,
+plus a penalty per parameter. Thresholds are library constants, not options.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from sparsetrav.core.sysid.channels import Channel
+from sparsetrav.core.sysid.effect import Effect
+from sparsetrav.core.sysid.fit import (
+    Fit,
+    block_bootstrap_intervals,
+    fit_many,
+    folds_of,
+    null_gain_quantile,
+)
+from sparsetrav.core.sysid.unexplained import structured
+
+NUM_FOLDS = 4
+NULL_DRAWS = 60
+NULL_QUANTILE = 0.99
+PARAM_PENALTY = 0.01  # held-out gain (fraction of MSE) each parameter must pay for
+MIN_GAIN = 0.02  # floor on the accepted gain: below it a name is not worth giving
+BOOTSTRAP_DRAWS = 200
+BLOCK_S = 1.0
+MAX_EFFECTS = 4
+CONFIDENT_GAIN = 0.9  # a channel left structured keeps its names only above this total gain
+
+
+@dataclass
+class Accepted:
+    """An accepted effect: values, 95% intervals, held-out gain on its channel (fraction)."""
+
+    effect: Effect
+    values: dict[str, float]
+    intervals: dict[str, list[float]]
+    heldout_gain: dict[str, float]
+    threshold: float
+    asymptotic: dict[str, float] = field(default_factory=dict)  # 95% half-widths, Jacobian
+
+
+@dataclass
+class Candidate:
+    """One step's evaluation of one effect (for the report's ranking table)."""
+
+    step: int
+    name: str
+    channel: str
+    gain: float
+    threshold: float
+
+
+@dataclass
+class ChannelState:
+    channel: Channel
+    folds: np.ndarray
+    effects: list[Effect] = field(default_factory=list)
+    fit: Fit | None = None
+    baseline_residual: np.ndarray | None = None
+    baseline_heldout_sse: float = 0.0
+
+    @property
+    def heldout_sse(self) -> float:
+        return float(self.fit.fold_sse.sum()) if self.fit is not None else self.baseline_heldout_sse
+
+    @property
+    def residual(self) -> np.ndarray:
+        return self.fit.residual if self.fit is not None else self.baseline_residual
+
+
+@dataclass
+class FinderResult:
+    """Attributes: accepted effects; every candidate evaluation; per-channel state;
+    ``withdrawn``: names accepted then withdrawn because their channel stayed structured
+    (an effect outside the library: the closest name would be a wrong one)."""
+
+    accepted: list[Accepted]
+    candidates: list[Candidate]
+    states: dict[str, ChannelState]
+    withdrawn: list[Accepted] = field(default_factory=list)
+
+
+def find_effects(channels: dict[str, Channel], library: dict[str, Effect],
+                 seed: int = 0) -> FinderResult:
+    """Run the stepwise search over the effects of ``library`` whose channel is present."""
+    rng = np.random.default_rng(seed)
+    states: dict[str, ChannelState] = {}
+    for name, ch in channels.items():
+        base = ch.residuals([{}])[0]
+        st = ChannelState(channel=ch, folds=folds_of(ch.times, NUM_FOLDS), baseline_residual=base)
+        st.baseline_heldout_sse = float(np.sum(base ** 2))
+        states[name] = st
+    pool = [e for e in library.values() if e.channel in states]
+    accepted: list[Accepted] = []
+    candidates: list[Candidate] = []
+    for step in range(MAX_EFFECTS):
+        best = None
+        by_channel: dict[str, list[Effect]] = {}
+        for effect in pool:
+            by_channel.setdefault(effect.channel, []).append(effect)
+        for chan, effects in by_channel.items():
+            st = states[chan]
+            start = st.fit.values if st.fit is not None else None
+            fits = fit_many(st.channel, [[*st.effects, e] for e in effects], st.folds,
+                            start=start)
+            for effect, fit in zip(effects, fits, strict=True):
+                gain = 1.0 - float(fit.fold_sse.sum()) / max(st.heldout_sse, 1e-300)
+                nparams = len(effect.params)
+                ncont = sum(not p.integer for p in effect.params)
+                jac = fit.jacobian[:, fit.jacobian.shape[1] - ncont:]
+                null = null_gain_quantile(jac, st.residual, st.folds, st.channel.joint,
+                                          NULL_DRAWS, NULL_QUANTILE, rng)
+                threshold = max(null, 0.0) + PARAM_PENALTY * nparams + MIN_GAIN
+                candidates.append(Candidate(step, effect.name, effect.channel, gain, threshold))
+                # Rank by penalised held-out gain; accept above the null threshold and only
+                # when the fitted change is large enough to be more than replay error.
+                score = gain - PARAM_PENALTY * nparams
+                ok = gain > threshold and effect.relevant(fit.values[effect.name])
+                if ok and (best is None or score > best[0]):
+                    best = (score, effect, fit, gain, threshold)
+        if best is None:
+            break
+        _, effect, fit, gain, threshold = best
+        st = states[effect.channel]
+        st.effects.append(effect)
+        st.fit = fit
+        pool.remove(effect)
+        accepted.append(Accepted(effect, fit.values[effect.name], {}, {effect.channel: gain},
+                                 threshold))
+    withdrawn = []
+    for name, st in states.items():
+        if st.fit is None:
+            continue
+        total = 1.0 - st.heldout_sse / max(st.baseline_heldout_sse, 1e-300)
+        if total < CONFIDENT_GAIN and structured(st.fit.residual, st.channel.joint):
+            withdrawn += [a for a in accepted if a.effect.channel == name]
+            accepted = [a for a in accepted if a.effect.channel != name]
+            st.effects, st.fit = [], None
+    for st in states.values():  # intervals of the final joint fits
+        if st.fit is None:
+            continue
+        iv = block_bootstrap_intervals(st.fit, st.effects, st.channel.times, BLOCK_S,
+                                       BOOTSTRAP_DRAWS, rng)
+        half = _asymptotic(st)
+        for acc in accepted:
+            if acc.effect.channel == st.channel.name:
+                acc.values = st.fit.values[acc.effect.name]
+                acc.intervals = iv[acc.effect.name]
+                acc.asymptotic = half.get(acc.effect.name, {})
+    return FinderResult(accepted=accepted, candidates=candidates, states=states,
+                        withdrawn=withdrawn)
+
+
+def _asymptotic(st: ChannelState) -> dict[str, dict[str, float]]:
+    """mujoco.sysid's Jacobian intervals (i.i.d. residuals assumed; the block bootstrap is
+    what the summary reports, as the residuals are autocorrelated)."""
+    import mujoco.sysid
+
+    jac = st.fit.jacobian
+    if jac.shape[1] == 0:
+        return {}
+    _, half = mujoco.sysid.calculate_intervals([st.fit.residual], jac)
+    names = [(e.name, p.name) for e in st.effects for p in e.params if not p.integer]
+    out: dict[str, dict[str, float]] = {}
+    for (effect, param), h in zip(names, np.atleast_1d(half), strict=True):
+        out.setdefault(effect, {})[param] = float(h)
+    return out

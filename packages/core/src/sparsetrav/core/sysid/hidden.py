@@ -1,0 +1,47 @@
+"""Hidden-effect draws and the oracle gain: what the tests and the confusion benchmark share.
+
+``draw_effect(name, rng)`` gives a magnitude that is detectable on a 10 s
+synthetic log (the tests also check the oracle gain of each draw); the oracle
+gain is the gain of the true effect at its true values, with no fitting.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from sparsetrav.core.sysid.library import load_library
+
+SEARCHABLE = ("torque_scale", "torque_bias", "pd_gain_mismatch", "actuation_delay",
+              "thermal_derating", "battery_sag")
+"""Effects on the channels this version replays (actuator, battery)."""
+
+
+def draw_effect(name: str, rng: np.random.Generator) -> dict[str, float]:
+    """A detectable magnitude of effect ``name`` (sign and size at random)."""
+    sign = float(rng.choice([-1.0, 1.0]))
+    if name == "torque_scale":
+        return {"scale": 1 + sign * rng.uniform(0.04, 0.15)}
+    if name == "torque_bias":
+        return {"bias": sign * rng.uniform(0.5, 2.0)}
+    if name == "pd_gain_mismatch":
+        return {"kp_scale": 1 + sign * rng.uniform(0.08, 0.2),
+                "kd_scale": 1 - sign * rng.uniform(0.2, 0.5)}
+    if name == "actuation_delay":
+        return {"steps": int(rng.integers(1, 4))}
+    if name == "thermal_derating":
+        return {"derating": rng.uniform(0.1, 0.3)}
+    if name == "battery_sag":
+        return {"k_sag_scale": rng.uniform(1.3, 2.0) if sign > 0 else rng.uniform(0.4, 0.7)}
+    raise KeyError(f"no draw for effect {name!r}; drawable: {SEARCHABLE}")
+
+
+def oracle_gain(analysis, effects: dict) -> dict[str, float]:
+    """Gain per channel of the true ``effects`` (name -> params), without fitting."""
+    library = load_library()
+    out = {}
+    for name, st in analysis.result.states.items():
+        mine = {e: v for e, v in effects.items() if library[e].channel == name}
+        if mine:
+            r = st.channel.residuals([mine])[0]
+            out[name] = 1.0 - float(np.sum(r ** 2)) / float(np.sum(st.baseline_residual ** 2))
+    return out
