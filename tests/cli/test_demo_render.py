@@ -19,7 +19,7 @@ def _run(*args: str) -> subprocess.CompletedProcess:
 
 def test_demo_writes_its_summary_and_says_where(tmp_path):
     proc = _run("demo", "--out", str(tmp_path), "--seconds", "1.0", "--no-render",
-                "--rollout-steps", "5")
+                "--rollout-steps", "5", "--no-pipeline")
     assert proc.returncode == 0, proc.stdout + proc.stderr
     assert str(tmp_path.resolve()) in proc.stdout
     summary = json.loads((tmp_path / "summary.json").read_text())

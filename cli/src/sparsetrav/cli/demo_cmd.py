@@ -24,12 +24,18 @@ def _fail(exc: Exception) -> click.ClickException:
 @click.option("--no-render", is_flag=True, help="Skip PNG/MP4/plots (numbers only).")
 @click.option("--rollout-steps", type=int, default=100, show_default=True,
               help="Control steps of the brachiate env rollout (0 skips it).")
+@click.option("--pipeline/--no-pipeline", default=True, show_default=True,
+              help="Run the learning pipeline at smoke scale: teachers -> distill -> export "
+                   "-> evaluate.")
 def demo(out: pathlib.Path, robot: str, seconds: float, no_render: bool,
-         rollout_steps: int) -> None:
+         rollout_steps: int, pipeline: bool) -> None:
     """Run the main job on its built-in defaults and say where the outputs went.
 
     Stages: the robot at its limits (holds under PD, rendered), lidar snapshots of
-    the built-in scenes, and a rollout of the brachiate task env.
+    the built-in scenes, a rollout of the brachiate task env, then the paper's
+    pipeline at SMOKE SCALE (four teachers briefly, two students distilled and
+    exported, sim2sim evaluation): it shows every stage and artefact, not trained
+    policies.
     """
     from sparsetrav.core.demo import DemoConfig, run_demo
 
@@ -40,6 +46,10 @@ def demo(out: pathlib.Path, robot: str, seconds: float, no_render: bool,
         if rollout_steps > 0:
             summary["rollout"] = _rollout(out / "rollout", rollout_steps, render=not no_render)
         (out / "summary.json").write_text(json.dumps(summary, indent=2))
+        if pipeline:
+            click.echo("pipeline (smoke scale):")
+            summary["pipeline"] = _pipeline(out / "pipeline", video=not no_render)
+            (out / "summary.json").write_text(json.dumps(summary, indent=2))
     except (PluginError, ConfigError, ValueError) as exc:
         raise _fail(exc) from exc
     click.echo(f"sparsetrav demo ({summary['stage']}), {summary['wall_time_s']:.0f} s")
@@ -59,9 +69,23 @@ def demo(out: pathlib.Path, robot: str, seconds: float, no_render: bool,
         r = summary["rollout"]
         click.echo(f"  brachiate env ({r['num_envs']} envs, {r['steps']} steps): "
                    f"{r['env_steps_per_s']:.0f} env-steps/s -> {r.get('video', 'no video')}")
+    if "pipeline" in summary:
+        p = summary["pipeline"]
+        click.echo(f"  pipeline: {p['report']} (teachers, students, exports, sim2sim tables)")
+        click.echo(f"  {p['note']}")
     click.echo(f"outputs: {out.resolve()} (summary.json, plugins.json, PNG, MP4)")
     if not summary["all_checks_passed"]:
         raise SystemExit(1)
+
+
+def _pipeline(out: pathlib.Path, video: bool) -> dict:
+    from sparsetrav.cli.distill_cmd import export_student_of_run
+    from sparsetrav.core.pipeline import BANNER, SmokePipelineConfig, run_smoke_pipeline
+
+    run_smoke_pipeline(SmokePipelineConfig(out=out, video=video), export_student_of_run,
+                       say=click.echo, progress=False)
+    return {"report": str(out / "pipeline.md"), "json": str(out / "pipeline.json"),
+            "note": BANNER}
 
 
 def _lidar_snapshots(out: pathlib.Path, robot: str) -> dict:

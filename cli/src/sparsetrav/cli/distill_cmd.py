@@ -23,7 +23,7 @@ def parse_teachers(items: tuple[str, ...]) -> dict[str, str]:
     return teachers
 
 
-def _export(run) -> dict:
+def export_student_of_run(run) -> dict:
     """Export the final student next to its run (ONNX, TorchScript, metadata.json)."""
     from sparsetrav.perception.export import export_student
 
@@ -64,7 +64,7 @@ def distill(teachers: tuple[str, ...], task: str, encoder: str, aux_centerline: 
         cfg = apply_overrides(DistillConfig(task=task, teachers=parse_teachers(teachers),
                                             encoder=encoder, aux_centerline=aux_centerline,
                                             num_envs=num_envs, seed=seed), overrides)
-        summary = run_distill(cfg, out, on_finish=_export)
+        summary = run_distill(cfg, out, on_finish=export_student_of_run)
     except (TeacherMismatchError, PluginError, ConfigError, ValueError, FileNotFoundError) as exc:
         raise click.ClickException(str(exc)) from exc
     last = summary["last"]
