@@ -71,10 +71,14 @@ class CurveLogger(Logger):
         write_curve(self.curve_path, self.rows)
 
 
-def write_curve(path: pathlib.Path, rows: list[dict]) -> None:
+def write_curve(path: pathlib.Path, rows: list[dict],
+                fields: tuple[str, ...] | None = CURVE_FIELDS) -> None:
+    """Write ``rows`` atomically as CSV; ``fields=None``: every key any row has, in order."""
+    if fields is None:
+        fields = tuple(dict.fromkeys(k for row in rows for k in row))
     tmp = path.with_suffix(".tmp")
     with tmp.open("w", newline="") as fh:
-        writer = csv.DictWriter(fh, fieldnames=CURVE_FIELDS)
+        writer = csv.DictWriter(fh, fieldnames=fields, restval="")
         writer.writeheader()
         writer.writerows(rows)
     tmp.replace(path)

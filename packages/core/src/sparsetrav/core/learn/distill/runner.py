@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import collections
 import contextlib
-import csv
 import io
 import pathlib
 import statistics
@@ -32,6 +31,7 @@ from tqdm import tqdm
 from sparsetrav.core.config import save_yaml, to_data
 from sparsetrav.core.env.factory import make_env
 from sparsetrav.core.learn.action_space import ActionSpace
+from sparsetrav.core.learn.curve_runner import write_curve
 from sparsetrav.core.learn.distill.distill_config import (
     CRITIC_GROUPS,
     STUDENT_GROUPS,
@@ -93,16 +93,6 @@ def build_critic(cfg: DistillConfig, obs: TensorDict) -> MLPModel:
     groups = [g for g in CRITIC_GROUPS if g in obs]
     return MLPModel(obs, {"critic": groups}, "critic", 1, hidden_dims=list(cfg.critic_hidden),
                     activation="elu", obs_normalization=True)
-
-
-def write_curve(path: pathlib.Path, rows: list[dict]) -> None:
-    fields = list(dict.fromkeys(k for row in rows for k in row))
-    tmp = path.with_suffix(".tmp")
-    with tmp.open("w", newline="") as fh:
-        writer = csv.DictWriter(fh, fieldnames=fields, restval="")
-        writer.writeheader()
-        writer.writerows(rows)
-    tmp.replace(path)
 
 
 class DistillRun:
@@ -187,7 +177,7 @@ class DistillRun:
                / max(seconds, 1e-9)}
         row.update({k: float(v) for k, v in losses.items()})
         self.rows.append(row)
-        write_curve(self.run_dir / "curve.csv", self.rows)
+        write_curve(self.run_dir / "curve.csv", self.rows, fields=None)
         self.bar.update(1)
         self.bar.set_postfix(stage=stage, bc=f"{row.get('bc', float('nan')):.3g}",
                              reward=f"{reward:.2f}")
