@@ -71,6 +71,7 @@ def test_killed_run_resumes_to_the_uninterrupted_result(tmp_path, one_thread):
     assert child.returncode == -signal.SIGKILL, child.stderr[-2000:]
     (run,) = killed_root.iterdir()
     assert (run / "model_2.pt").exists() and (run / "state_2.pt").exists()
+    assert not (run / "state_0.pt").exists()  # only the latest state is kept
     assert not (run / "model_4.pt").exists()
     assert len(_curve(run)) == KILL_AT  # iterations 0..2 logged before the kill
 

@@ -4,7 +4,7 @@ The curve (one row per iteration: steps, reward, episode length, curriculum
 level, success, throughput) is kept in memory and written to ``curve.csv`` in
 the run folder after every iteration, so a killed run keeps its curve.
 
-Beside every ``model_<it>.pt`` the runner writes ``state_<it>.pt``: the env's
+Beside the latest ``model_<it>.pt`` the runner keeps ``state_<it>.pt``: the env's
 exact snapshot (:mod:`sparsetrav.core.env.snapshot`), the global random
 generators and the episode statistics, so that resuming a killed run from
 that checkpoint reproduces the uninterrupted run bit for bit (same seed, same
@@ -129,6 +129,11 @@ class CurveRunner(OnPolicyRunner):
         torch.save(state, tmp)
         tmp.replace(target)  # never a half-written state file beside a checkpoint
         super().save(path, infos)
+        # A resume starts from the latest checkpoint, so older states (several MB each
+        # at 256 envs) are dead weight.
+        for old in target.parent.glob("state_*.pt"):
+            if old != target:
+                old.unlink(missing_ok=True)
 
     def restore(self, checkpoint: pathlib.Path) -> bool:
         """Load ``checkpoint`` and, when its state file exists, the exact run state.
