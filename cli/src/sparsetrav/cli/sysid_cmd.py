@@ -47,10 +47,8 @@ def analyze(log: pathlib.Path, scene: pathlib.Path | None, topic_map: pathlib.Pa
 
     out = out or pathlib.Path("runs") / "sysid" / log.name
     try:
-        analysis = analyze_log(log, topic_map=topic_map, seed=seed)
-        if scene is not None:
-            analysis.notes.append(f"--scene {scene}: used by the dynamics and lidar replays, "
-                                  "which this version does not run")
+        analysis = analyze_log(log, topic_map=topic_map, seed=seed,
+                               scene_xml=scene.read_text() if scene is not None else None)
         write_outputs(analysis, out)
     except (LogFormatError, PluginError, ValueError, FileNotFoundError) as exc:
         raise click.ClickException(str(exc)) from exc
@@ -89,9 +87,11 @@ def _params(values: tuple[str, ...]) -> dict[str, float]:
               help="Parameter of the preceding --effect (repeatable; as given order).")
 @click.option("--seed", type=int, default=0, show_default=True)
 @click.option("--duration", type=float, default=20.0, show_default=True, help="Seconds.")
+@click.option("--lidar/--no-lidar", default=False, show_default=True,
+              help="Add 10 Hz lidar frames of a ladder scene (on whenever a lidar_* effect is).")
 @click.option("--out", type=click.Path(path_type=pathlib.Path), required=True)
 def synth(effects: tuple[str, ...], params: tuple[str, ...], seed: int, duration: float,
-          out: pathlib.Path) -> None:
+          lidar: bool, out: pathlib.Path) -> None:
     """Write a synthetic log (test stand, hidden effects, sensor nuisances) to OUT."""
     from sparsetrav.core.sysid.library import load_library
     from sparsetrav.core.sysid.synth import synth_config_with, synthesize
@@ -109,7 +109,13 @@ def synth(effects: tuple[str, ...], params: tuple[str, ...], seed: int, duration
     if out.exists():
         raise click.ClickException(f"{out} exists; synth writes a new bag")
     try:
-        synthesize(out, chosen, seed=seed, cfg=synth_config_with(duration_s=duration))
+        cfg = synth_config_with(duration_s=duration)
+        if lidar or any(e in library and library[e].channel == "lidar" for e in chosen):
+            from sparsetrav.perception.effects.synth import synthesize_with_lidar
+
+            synthesize_with_lidar(out, chosen, seed=seed, cfg=cfg)
+        else:
+            synthesize(out, chosen, seed=seed, cfg=cfg)
     except (ValueError, PluginError) as exc:
         raise click.ClickException(str(exc)) from exc
     click.echo(f"synthetic log: {out} ({duration:g} s, effects: {chosen or 'none'})")

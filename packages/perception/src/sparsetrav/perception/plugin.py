@@ -15,3 +15,12 @@ def register_sensors() -> list[SensorSpec]:
 @hookimpl
 def register_encoders() -> list[EncoderSpec]:
     return list(ENCODER_SPECS)
+
+
+@hookimpl
+def register_effects() -> list:
+    """The lidar effects of the sysid library (see ``sparsetrav.perception.effects``)."""
+    from sparsetrav.core.sysid.library import effect_specs
+    from sparsetrav.perception.effects.library import LIDAR_EFFECTS
+
+    return effect_specs(LIDAR_EFFECTS)

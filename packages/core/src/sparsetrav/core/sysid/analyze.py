@@ -74,8 +74,13 @@ def baseline_of(log: RobotLog, registry) -> tuple[object, ActuationConfig, objec
     return robot, base, robot.joint_table(gains=gains)
 
 
-def analyze_log(path, topic_map=None, registry=None, seed: int = 0) -> Analysis:
-    """Read, check, replay and search; no files written (see :mod:`.output`)."""
+def analyze_log(path, topic_map=None, registry=None, seed: int = 0,
+                scene_xml: str | None = None) -> Analysis:
+    """Read, check, replay and search; no files written (see :mod:`.output`).
+
+    ``scene_xml`` replaces the log's ``/sparsetrav/scene`` for the replays that cast
+    into the scene (lidar).
+    """
     from sparsetrav.core.plugins import get_registry
 
     registry = registry or get_registry()
@@ -94,11 +99,20 @@ def analyze_log(path, topic_map=None, registry=None, seed: int = 0) -> Analysis:
         channels["battery"] = BatteryChannel(log, base, joints, library)
     else:
         notes.append("battery channel skipped: needs /battery voltage and joint effort")
-    for chan in ("dynamics", "lidar"):
+    for chan in sorted({e.channel for e in library.values()} - {"actuator", "battery"}):
+        # Channels of other packages (lidar) come with their effects: extra["channel"].
         names = sorted(e.name for e in library.values() if e.channel == chan)
-        if names:
+        builders = [e.extra["channel"] for e in library.values()
+                    if e.channel == chan and "channel" in e.extra]
+        if not builders:
             notes.append(f"{chan} channel: no replay in this version; its effects "
                          f"({', '.join(names)}) are not searched")
+            continue
+        channel, note = builders[0](log, library, scene_xml)
+        if channel is None:
+            notes.append(note)
+        else:
+            channels[chan] = channel
     result = find_effects(channels, library, seed=seed)
     return Analysis(log=log, baseline=base, channels=channels, result=result,
                     summary=summarize(result, log), notes=notes,
@@ -117,6 +131,7 @@ def summarize(result: FinderResult, log: RobotLog) -> dict:
         held = st.fit.fold_residual if st.fit is not None else base
         channels[name] = {"baseline_rmse": float(np.sqrt(np.mean(base ** 2))),
                           "extended_rmse": float(np.sqrt(np.mean(held ** 2)))}
+        row_names = getattr(st.channel, "row_names", None) or log.joint_names
         unexplained += find_unexplained(name, st.residual, st.channel.times, st.channel.joint,
-                                        log.joint_names)
+                                        row_names)
     return {"effects": effects, "unexplained": unexplained, "channels": channels}

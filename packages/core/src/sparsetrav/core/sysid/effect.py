@@ -29,6 +29,8 @@ class EffectParam:
         integer: fitted by exhaustive search over the integers in [low, high].
         resolution: the smallest departure from neutral worth a name: below it the
             replay itself (sampled torques, sensor bias) is as wrong as the effect.
+        fd_step: absolute finite-difference step of the fit, or None for a fixed share of
+            the bounds. Monte-Carlo channels (lidar rates) need steps that flip many draws.
     """
 
     name: str
@@ -38,6 +40,7 @@ class EffectParam:
     unit: str = ""
     integer: bool = False
     resolution: float = 0.0
+    fd_step: float | None = None
 
     def __post_init__(self) -> None:
         if not self.low <= self.neutral <= self.high:

@@ -34,6 +34,7 @@ BOOTSTRAP_DRAWS = 200
 BLOCK_S = 1.0
 MAX_EFFECTS = 4
 CONFIDENT_GAIN = 0.9  # a channel left structured keeps its names only above this total gain
+MOVED_SHARE = 0.1  # a statistic counts as moved by the fit at this share of the largest pull
 
 
 @dataclass
@@ -141,7 +142,8 @@ def find_effects(channels: dict[str, Channel], library: dict[str, Effect],
         if st.fit is None:
             continue
         total = 1.0 - st.heldout_sse / max(st.baseline_heldout_sse, 1e-300)
-        if total < CONFIDENT_GAIN and structured(st.fit.residual, st.channel.joint):
+        rows = _moved_rows(st)
+        if total < CONFIDENT_GAIN and structured(st.fit.residual[rows], st.channel.joint[rows]):
             withdrawn += [a for a in accepted if a.effect.channel == name]
             accepted = [a for a in accepted if a.effect.channel != name]
             st.effects, st.fit = [], None
@@ -158,6 +160,25 @@ def find_effects(channels: dict[str, Channel], library: dict[str, Effect],
                 acc.asymptotic = half.get(acc.effect.name, {})
     return FinderResult(accepted=accepted, candidates=candidates, states=states,
                         withdrawn=withdrawn)
+
+
+def _moved_rows(st: ChannelState) -> np.ndarray:
+    """Rows whose structure counts against the channel's names.
+
+    On joint channels every row (an effect acts on all joints). On channels whose
+    rows are distinct statistics (``row_names``: lidar), only the statistics the
+    accepted effects move: structure in a statistic they do not touch (say the
+    edge statistics under a range bias) is reported as unexplained but is no sign
+    that the names are wrong.
+    """
+    jac = st.fit.jacobian
+    every = np.ones(st.channel.joint.shape, dtype=bool)
+    if getattr(st.channel, "row_names", None) is None or jac.shape[1] == 0:
+        return every
+    kinds = np.unique(st.channel.joint)
+    pull = np.array([np.abs(jac[st.channel.joint == k]).mean() for k in kinds])
+    moved = kinds[pull >= MOVED_SHARE * pull.max()] if pull.max() > 0 else kinds
+    return np.isin(st.channel.joint, moved)
 
 
 def _asymptotic(st: ChannelState) -> dict[str, dict[str, float]]:

@@ -56,7 +56,8 @@ class _Space:
             raise ValueError("at most one integer parameter per fit")
         self.low = np.array([p.low for _, p in self.cont])
         self.high = np.array([p.high for _, p in self.cont])
-        self.step = FD_STEP * (self.high - self.low)
+        self.step = np.array([p.fd_step if p.fd_step is not None
+                              else FD_STEP * (p.high - p.low) for _, p in self.cont])
 
     def grid(self) -> list[int | None]:
         if not self.ints:

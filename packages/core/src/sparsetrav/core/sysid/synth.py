@@ -78,12 +78,16 @@ def _targets(rng: np.random.Generator, default: np.ndarray, lower: np.ndarray,
 
 def synthesize(out: str | pathlib.Path, effects: Mapping[str, Mapping[str, float]] | None = None,
                seed: int = 0, cfg: SynthConfig | None = None, registry=None,
-               truth_hook=None) -> pathlib.Path:
+               truth_hook=None, extra=None) -> pathlib.Path:
     """Write a synthetic log to ``out`` with ``effects`` (name -> params) hidden in the truth.
 
     ``truth_hook(pipeline, model)`` may alter the truth beyond the library (tests use
     it for out-of-library effects such as backlash); it returns a per-substep
     callable ``(q, qd, tau) -> tau`` or None.
+    ``extra`` adds other sensors (perception's lidar synth): an object with
+    ``add_scene(spec)`` (static geometry, before the scene is written and compiled),
+    ``config`` (a dict merged into ``/sparsetrav/config``) and
+    ``write(writer, model, t0_ns, duration_s)`` (called before the bag is closed).
     """
     from sparsetrav.core.plugins import get_registry
 
@@ -93,6 +97,8 @@ def synthesize(out: str | pathlib.Path, effects: Mapping[str, Mapping[str, float
     rng = np.random.default_rng(seed)
     robot = registry.get("robot", cfg.robot)
     spec = build_stand_spec(robot)
+    if extra is not None:
+        extra.add_scene(spec)
     scene_xml = spec.to_xml()
     model = spec.compile()
     baseline = robot.actuation()
@@ -132,7 +138,7 @@ def synthesize(out: str | pathlib.Path, effects: Mapping[str, Mapping[str, float
     qidx = torch.from_numpy(qadr)
     config_yaml = yaml.safe_dump({"robot": cfg.robot, "gains": cfg.gains,
                                   "actuation": to_data(baseline), "synthetic": True,
-                                  "stand": True})
+                                  "stand": True, **(extra.config if extra is not None else {})})
     out = pathlib.Path(out)
     with LogWriter(out, flush_interval_s=None) as writer:
         writer.write_config(1, config_yaml)
@@ -167,6 +173,8 @@ def synthesize(out: str | pathlib.Path, effects: Mapping[str, Mapping[str, float
             writer.write_joint_state(stamp, names, q_meas, qd_meas, e_meas, receive_ns=receive)
             writer.write_joint_command(t0 + round(t[k] * 1e9), names, targets[k])
             writer.write_battery(stamp, v_meas, float("nan"), receive_ns=receive)
+        if extra is not None:
+            extra.write(writer, model, t0, cfg.duration_s)
     return out
 
 

@@ -73,6 +73,11 @@ class TrainingNoiseConfig:
     """Share of outliers that are corrupted (range ~ U(gate)) rather than dropped."""
     freeze_prob: float = 0.1
     """Probability that a scheduled refresh is skipped (the previous frame is kept)."""
+    range_bias: float = 0.0
+    """Constant added to every return's range [m] (sysid ``lidar_range_bias``; 0 = none)."""
+    calib_fixed_rpy: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    """A fixed mounting error (roll, pitch, yaw) [rad] added to the per-episode draw
+    (sysid ``lidar_mount_miscalibration``; zeros = none)."""
 
     def __post_init__(self) -> None:
         for name in ("edge_drop_prob", "edge_mix_prob", "outlier_prob",
@@ -92,6 +97,10 @@ class TrainingNoiseConfig:
         if self.cone_angle >= math.pi / 2:
             raise ValueError(f"TrainingNoiseConfig.cone_angle={self.cone_angle!r}: the cone "
                              "angle is in rad (0.625 deg = 0.0109 rad)")
+        if len(self.calib_fixed_rpy) != 3 or any(abs(a) >= math.pi
+                                                  for a in self.calib_fixed_rpy):
+            raise ValueError(f"TrainingNoiseConfig.calib_fixed_rpy={self.calib_fixed_rpy!r}: "
+                             "give (roll, pitch, yaw) in rad, each in (-pi, pi)")
         if not self.max_range > 0.0:
             raise ValueError(f"TrainingNoiseConfig.max_range={self.max_range!r}: must be > 0 [m]")
 
@@ -132,6 +141,8 @@ class TrainingNoise(NoiseModel):
         self.calib_angles = torch.zeros(num_envs, 3, dtype=dtype, device=self.device)
         self.calib_offset = torch.zeros(num_envs, 3, dtype=dtype, device=self.device)
         self._calib_rot = torch.eye(3, dtype=dtype, device=self.device).repeat(num_envs, 1, 1)
+        # Only a non-zero fixed error takes the rotation path: zeros stay bit-identical.
+        self._fixed_rotation = any(float(a) != 0.0 for a in cfg.calib_fixed_rpy)
         self.reset(torch.arange(num_envs, device=self.device))
 
     def _rand(self, *shape: int, dtype: torch.dtype | None = None) -> torch.Tensor:
@@ -164,8 +175,13 @@ class TrainingNoise(NoiseModel):
         cfg, n = self.cfg, len(env_ids)
         if not cfg.enabled or n == 0:
             return
-        if cfg.calib_rotation > 0:
-            angles = (2.0 * self._rand(n, 3) - 1.0) * cfg.calib_rotation
+        if cfg.calib_rotation > 0 or self._fixed_rotation:
+            angles = torch.zeros((n, 3), dtype=self.directions.dtype, device=self.device)
+            if cfg.calib_rotation > 0:
+                angles = (2.0 * self._rand(n, 3) - 1.0) * cfg.calib_rotation
+            if self._fixed_rotation:
+                angles = angles + torch.tensor(cfg.calib_fixed_rpy, dtype=angles.dtype,
+                                               device=self.device)
             self.calib_angles[env_ids] = angles
             self._calib_rot[env_ids] = rotation_rpy(angles)
         if cfg.calib_position > 0:
@@ -193,7 +209,8 @@ class TrainingNoise(NoiseModel):
             cm = (cos_t[:, None] * d + (sin_t * torch.cos(phi))[:, None] * e_az
                   + (sin_t * torch.sin(phi))[:, None] * e_el)
             dirs = cm.transpose(1, 2)
-        rotation = self._calib_rot[env_ids] if cfg.calib_rotation > 0 else None
+        rotated = cfg.calib_rotation > 0 or self._fixed_rotation
+        rotation = self._calib_rot[env_ids] if rotated else None
         offset = self.calib_offset[env_ids] if cfg.calib_position > 0 else None
         return offset, rotation, dirs[:, :, None]
 
@@ -218,6 +235,9 @@ class TrainingNoise(NoiseModel):
             hits = torch.isfinite(flat_r).nonzero()[:, 0]
             flat[hits] += cfg.range_sigma * torch.randn(len(hits), generator=self.generator,
                                                         dtype=r.dtype, device=self.device)
+        if cfg.range_bias != 0.0:
+            # Every return, before edge mixing and outliers (the bias is the ranging's own).
+            flat[torch.isfinite(flat_r)] += cfg.range_bias
         if cfg.edge_drop_prob > 0 or cfg.edge_mix_prob > 0:
             # nan gap (no return) compares False: only returns can be edge pixels.
             edges = (max_neighbour_gap(r) > cfg.edge_threshold).view(-1).nonzero()[:, 0]

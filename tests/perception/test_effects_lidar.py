@@ -1,0 +1,135 @@
+"""Lidar effects of the sysid library: neutral is bit-identical, each changes what it claims."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import pytest
+import torch
+
+from sparsetrav.core.sysid.library import load_library
+from sparsetrav.perception.effects.library import LIDAR_EFFECTS
+from sparsetrav.perception.lidar.noise_training import TrainingNoise
+from sparsetrav.perception.lidar.raycast import LidarConfig
+from sparsetrav.perception.lidar.scan_pattern import E1RScanConfig, ray_directions
+
+N = 8
+
+
+def _scene() -> torch.Tensor:
+    """(N, A, E, 1) distances: a wall at 1.0 m, its upper third at 1.25 m (depth edges)."""
+    a, e = ray_directions(E1RScanConfig()).shape[:2]
+    dist = torch.full((N, a, e, 1), 1.0, dtype=torch.float64)
+    dist[:, :, 2 * e // 3:] = 1.25
+    return dist
+
+
+def _run(cfg: LidarConfig, seed: int = 0):
+    dirs = torch.as_tensor(ray_directions(cfg.scan), dtype=torch.float64)
+    noise = TrainingNoise(cfg.noise, dirs, N, cfg.range_gate, torch.Generator().manual_seed(seed))
+    ids = torch.arange(N)
+    _, mount, rays = noise.rays(ids)
+    dist = _scene()
+    r, _ = noise.ranges(ids, dist, torch.zeros(dist.shape, dtype=torch.long))
+    freeze = noise.freeze(torch.arange(4000))
+    return rays, mount, r, freeze
+
+
+def _with(name: str, **params) -> LidarConfig:
+    effect = load_library()[name]
+    return effect.apply_lidar(LidarConfig(), effect.check(params))
+
+
+def test_registered_on_the_lidar_channel():
+    library = load_library()
+    for effect in LIDAR_EFFECTS:
+        assert library[effect.name].channel == "lidar"
+        assert "channel" in library[effect.name].extra
+
+
+@pytest.mark.parametrize("effect", LIDAR_EFFECTS, ids=lambda e: e.name)
+def test_neutral_is_bit_identical(effect):
+    base = LidarConfig()
+    cfg = effect.apply_lidar(base, effect.neutral())
+    assert cfg == base
+    for x, y in zip(_run(base), _run(cfg), strict=True):
+        if x is None:
+            assert y is None
+        else:
+            assert torch.equal(torch.nan_to_num(x, posinf=-9.0), torch.nan_to_num(y, posinf=-9.0))
+
+
+def test_zero_hooks_match_a_config_without_them():
+    base = LidarConfig()
+    explicit = dataclasses.replace(base, noise=dataclasses.replace(
+        base.noise, range_bias=0.0, calib_fixed_rpy=(0.0, 0.0, 0.0)))
+    assert torch.equal(torch.nan_to_num(_run(base)[2]), torch.nan_to_num(_run(explicit)[2]))
+
+
+def _interior(r):
+    rows = r[:, :, : r.shape[2] // 2]
+    return rows[torch.isfinite(rows)]
+
+
+def test_range_bias_shifts_returns():
+    base, biased = _run(LidarConfig())[2], _run(_with("lidar_range_bias", bias=0.05))[2]
+    assert float(_interior(biased).mean() - _interior(base).mean()) == pytest.approx(0.05, abs=2e-3)
+
+
+def test_range_noise_adds_in_quadrature():
+    r = _run(_with("lidar_range_noise", sigma=0.03))[2]
+    close = _interior(r)
+    close = close[(close - 1.0).abs() < 0.2]
+    assert float(close.std()) == pytest.approx(math.hypot(0.02, 0.03), rel=0.05)
+
+
+def _edge_rows(r):
+    e = r.shape[2]
+    return r[:, :, 2 * e // 3 - 1: 2 * e // 3 + 1]
+
+
+def test_edge_dropout_drops_more_edge_pixels():
+    def dropped(cfg):
+        return float((~torch.isfinite(_edge_rows(_run(cfg)[2]))).double().mean())
+    assert dropped(_with("lidar_edge_dropout", drop_prob=0.4)) > dropped(LidarConfig()) + 0.3
+
+
+def test_edge_bleed_mixes_more_and_widens_the_cone():
+    cfg = _with("lidar_edge_bleed", mix_prob=0.4, cone_scale=2.0)
+    assert cfg.noise.cone_angle == pytest.approx(2 * LidarConfig().noise.cone_angle)
+    assert cfg.noise.edge_mix_prob == pytest.approx(LidarConfig().noise.edge_mix_prob + 0.4)
+
+    def mixed(c):  # near-side edge returns pulled towards the far surface (1.0 -> 1.25 m)
+        r = _edge_rows(_run(c)[2])
+        return float(((r > 1.07) & (r < 1.18)).double().mean())
+    assert mixed(cfg) > mixed(LidarConfig()) + 0.1
+
+
+def test_spurious_returns_corrupt_more_returns():
+    def off(cfg):
+        r = _interior(_run(cfg)[2])
+        return float(((r - 1.0).abs() > 0.1).double().mean())
+    assert off(_with("lidar_spurious_returns", rate=0.05)) > off(LidarConfig()) + 0.03
+
+
+def test_latency_freezes_more_frames():
+    base = float(_run(LidarConfig())[3].double().mean())
+    more = float(_run(_with("lidar_latency", freeze_prob=0.3))[3].double().mean())
+    assert more - base == pytest.approx(0.3, abs=0.04)
+
+
+def test_mount_miscalibration_rotates_the_rays():
+    cfg = _with("lidar_mount_miscalibration", roll=0.0, pitch=0.05, yaw=0.0)
+    mount = _run(dataclasses.replace(cfg, noise=dataclasses.replace(
+        cfg.noise, calib_rotation=0.0)))[1]
+    assert mount is not None
+    # Ry(pitch): the boresight x tips by the pitch angle in the x-z plane.
+    tipped = mount[0] @ torch.tensor([1.0, 0.0, 0.0], dtype=mount.dtype)
+    assert float(torch.atan2(-tipped[2], tipped[0])) == pytest.approx(0.05, abs=1e-9)
+
+
+def test_bounds_are_checked():
+    effect = load_library()["lidar_range_bias"]
+    with pytest.raises(ValueError, match="bias"):
+        effect.check({"bias": 0.5})
