@@ -139,3 +139,31 @@ def test_env_applies_the_extension(tmp_path):
     stand = build_stand_spec(_pm01()).compile()
     own = [stand.jnt_dofadr[stand.joint(n).id] for n in _pm01().joint_names]
     assert np.allclose(env.model.dof_frictionloss[dof], stand.dof_frictionloss[own] + 0.3)
+
+
+def test_render_and_evaluate_take_the_extension(tmp_path):
+    """``render --model-extension`` and ``evaluate --model-extension`` simulate the fitted model."""
+    from sparsetrav.core.evaluate.profile import ValidationProfile
+    from sparsetrav.core.scene_hold import HoldConfig, hold_scene
+
+    lib = load_library()
+    path = tmp_path / "fitted.yaml"
+    path.write_text(ModelExtension(((lib["joint_friction"], {"coulomb": 0.3, "viscous": 0.0}),
+                                    )).to_yaml())
+    base_model, _ = hold_scene(HoldConfig(seconds=0.02), progress=False)
+    model, _ = hold_scene(HoldConfig(seconds=0.02, model_extension=str(path)), progress=False)
+    dof = [model.jnt_dofadr[model.joint(n).id] for n in _pm01().joint_names]
+    assert np.allclose(model.dof_frictionloss[dof], base_model.dof_frictionloss[dof] + 0.3)
+    cfg = ValidationProfile(model_extension=str(path)).env_config(num_envs=2)
+    assert cfg.model_extension == str(path)
+
+    from click.testing import CliRunner
+
+    from sparsetrav.cli.main import cli
+
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("effects: []\n")
+    for args in (["render", "--seconds", "0.02", "--out", str(tmp_path / "r")],
+                 ["evaluate", "zero", "--trials", "1", "--out", str(tmp_path / "e")]):
+        result = CliRunner().invoke(cli, [*args, "--model-extension", str(bad)])
+        assert result.exit_code != 0 and "not a model extension" in result.output

@@ -120,8 +120,11 @@ def _rollout(out: pathlib.Path, steps: int, render: bool) -> dict:
               show_default=True)
 @click.option("--width", type=int, default=640, show_default=True)
 @click.option("--height", type=int, default=480, show_default=True)
+@click.option("--model-extension", type=click.Path(dir_okay=False, path_type=pathlib.Path),
+              default=None, help="A `sparsetrav sysid` fitted.yaml applied to the simulator.")
 def render(robot: str, scene: str, terrain: str | None, seconds: float, seed: int,
-           out: pathlib.Path, width: int, height: int) -> None:
+           out: pathlib.Path, width: int, height: int,
+           model_extension: pathlib.Path | None = None) -> None:
     """Hold a robot in a scene under PD and render PNG + MP4 offscreen (MUJOCO_GL=egl)."""
     import numpy as np
 
@@ -131,7 +134,8 @@ def render(robot: str, scene: str, terrain: str | None, seconds: float, seed: in
 
     ensure_offscreen_gl()
     try:
-        cfg = HoldConfig(robot=robot, scene=scene, terrain=terrain, seconds=seconds, seed=seed)
+        cfg = HoldConfig(robot=robot, scene=scene, terrain=terrain, seconds=seconds, seed=seed,
+                         model_extension=str(model_extension or ""))
         model, trace = hold_scene(cfg)
         camera = CameraConfig(width=width, height=height)
     except (PluginError, ConfigError, ValueError) as exc:

@@ -29,8 +29,11 @@ SUITES = ("sim2sim",)
 @click.option("--set", "overrides", multiple=True, metavar="KEY=VALUE",
               help="Sim2SimConfig field, e.g. heights=[1.7,1.8], profile.cone=pyramidal, "
                    "traverse_episode_s=10. Repeatable.")
+@click.option("--model-extension", type=click.Path(dir_okay=False, path_type=pathlib.Path),
+              default=None, help="A `sparsetrav sysid` fitted.yaml applied to the simulator.")
 def evaluate(policy: str, suite: str, trials: int, out: pathlib.Path | None, video: bool,
-             parts: tuple[str, ...], fmt: str | None, overrides: tuple[str, ...]) -> None:
+             parts: tuple[str, ...], fmt: str | None, overrides: tuple[str, ...],
+             model_extension: pathlib.Path | None = None) -> None:
     """Evaluate POLICY (an exported policy folder, or the baselines `zero` / `random`).
 
     Writes sim2sim.json, sim2sim.md (the paper's table), PNG plots and, with
@@ -45,6 +48,14 @@ def evaluate(policy: str, suite: str, trials: int, out: pathlib.Path | None, vid
         cfg = Sim2SimConfig(trials=trials, video=video,
                             parts=tuple(parts) or default_parts or ("traverse", "ducking"))
         cfg = apply_overrides(cfg, overrides)
+        if model_extension is not None:
+            import dataclasses
+
+            from sparsetrav.core.sysid.extension import load_extension
+
+            load_extension(model_extension)  # fail before any env is built, naming the problem
+            cfg = dataclasses.replace(cfg, profile=dataclasses.replace(
+                cfg.profile, model_extension=str(model_extension)))
         out = out or pathlib.Path("runs") / "eval" / pathlib.Path(policy).name
         results = run_sim2sim(factory, cfg, out, name, progress=click.echo)
     except (PluginError, ConfigError, MetadataError, ValueError, FileNotFoundError,

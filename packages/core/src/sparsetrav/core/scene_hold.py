@@ -36,6 +36,7 @@ class HoldConfig:
     num_envs: int = 1  # parallel copies (env 0 is recorded for rendering)
     seed: int = 0  # terrain sampling seed
     sim: SimConfig = field(default_factory=SimConfig)
+    model_extension: str = ""  # a sysid fitted.yaml applied to model and actuation ("" = none)
 
     def __post_init__(self) -> None:
         if self.seconds <= 0:
@@ -109,10 +110,14 @@ def hold_scene(cfg: HoldConfig, registry: Registry | None = None,
     registry = registry or get_registry()
     robot: RobotSpec = registry.get("robot", cfg.robot)
     model, info = build_scene_model(robot, cfg, registry)
+    from sparsetrav.core.sysid.extension import load_extension
+
+    extension = load_extension(cfg.model_extension, registry)
+    extension.apply_model(model, robot.joint_names)
     backend = CpuBackend(model, cfg.num_envs, cfg.sim)
     gains = {} if robot.hold_gains is None else {"gains": robot.hold_gains}
-    pipeline = ActuationPipeline(robot.actuation(), num_envs=cfg.num_envs,
-                                 joints=robot.joint_table(**gains))
+    pipeline = ActuationPipeline(extension.apply_actuation(robot.actuation()),
+                                 num_envs=cfg.num_envs, joints=robot.joint_table(**gains))
     actuated = ActuatedRobot(backend, pipeline)
     actuated.reset(keyframe=robot.scene_keyframes[cfg.scene])
     targets = actuated.q.clone()  # hold the keyframe pose

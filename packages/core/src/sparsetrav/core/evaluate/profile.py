@@ -81,6 +81,8 @@ class ValidationProfile:
     """Simulation worker threads (0 = one per core)."""
     control_dt: float = 0.02
     """The policy's control period [s]; dt × substeps must equal it."""
+    model_extension: str = ""
+    """A ``sparsetrav sysid`` fitted.yaml applied to every evaluation env ("" = none)."""
 
     def __post_init__(self) -> None:
         if abs(self.dt * self.substeps - self.control_dt) > 1e-9:
@@ -99,7 +101,7 @@ class ValidationProfile:
             enabled=self.randomization, startup=self.startup, reset=self.reset,
             disturbances=DisturbanceRandomization() if self.disturbances else NO_DISTURBANCES)
         return EnvConfig(num_envs=num_envs, seed=self.seed + seed_offset, sim=sim,
-                         randomization=dr)
+                         randomization=dr, model_extension=self.model_extension)
 
     def task_changes(self) -> dict:
         """Task config fields the profile sets (the lidar model)."""
