@@ -35,7 +35,7 @@ from sparsetrav.core.env.randomization import (
 from sparsetrav.core.env.rewards import RewardManager
 from sparsetrav.core.env.task import Task
 from sparsetrav.core.plugins import Registry, get_registry
-from sparsetrav.core.sim import CpuBackend, SimConfig
+from sparsetrav.core.sim import SimConfig, make_backend
 from sparsetrav.core.sim.actuated import ActuatedRobot
 from sparsetrav.core.sysid.extension import load_extension
 
@@ -59,7 +59,7 @@ class EnvConfig:
 
 
 class SparsetravEnv(VecEnv):
-    """``num_envs`` copies of ``task`` on the CPU backend."""
+    """``num_envs`` copies of ``task`` on the backend ``sim.backend`` names."""
 
     def __init__(self, task: Task, cfg: EnvConfig | None = None,
                  registry: Registry | None = None) -> None:
@@ -77,7 +77,7 @@ class SparsetravEnv(VecEnv):
         self.model = spec.compile()
         extension = load_extension(cfg.model_extension, self.registry)
         extension.apply_model(self.model, self.robot.joint_names)
-        self.backend = CpuBackend(self.model, self.num_envs, cfg.sim)
+        self.backend = make_backend(self.model, self.num_envs, cfg.sim)
         joints = self.robot.joint_table()
         # The actuation models step at the physics rate, so they take their timing from
         # the sim config (a validation profile may change dt and substeps).

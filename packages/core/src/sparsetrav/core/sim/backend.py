@@ -30,14 +30,19 @@ EnvIds = torch.Tensor | Sequence[int] | None  # None: every env
 class SimConfig:
     """Physics settings shared by every backend."""
 
-    backend: Literal["cpu"] = "cpu"
+    backend: Literal["cpu", "warp"] = "cpu"  # warp: MuJoCo Warp (pip extra sparsetrav-core[warp])
     dt: float = 0.005  # physics timestep [s]; 200 Hz (our choice: the paper gives no rate)
     substeps: int = 4  # physics steps per 50 Hz control step
     nthread: int = 0  # worker threads; 0 = one per CPU core
     integrator: Literal["implicitfast", "euler", "implicit", "rk4"] = "implicitfast"
     cone: Literal["pyramidal", "elliptic"] = "pyramidal"
     iterations: int = 50  # constraint solver iterations
-    device: str = "cpu"  # torch device of the state views
+    device: str = "cpu"  # torch device of the state views; warp: its device too (cpu, cuda:0)
+    # Warp only: contacts / constraint rows allocated per world (0 = mujoco_warp's
+    # estimate from the model), and CUDA-graph capture of step() on CUDA devices.
+    nconmax: int = 0
+    njmax: int = 0
+    cuda_graph: bool = True
 
     def __post_init__(self) -> None:
         if self.dt <= 0:
@@ -46,6 +51,9 @@ class SimConfig:
             raise ValueError(f"sim.substeps={self.substeps}: need at least 1 physics step")
         if self.nthread < 0:
             raise ValueError(f"sim.nthread={self.nthread}: use 0 for one thread per core")
+        if self.nconmax < 0 or self.njmax < 0:
+            raise ValueError(f"sim.nconmax={self.nconmax}, sim.njmax={self.njmax}: "
+                             "use 0 for mujoco_warp's estimate")
 
     @property
     def control_dt(self) -> float:

@@ -1,0 +1,443 @@
+"""The MuJoCo Warp backend: ``num_envs`` worlds of one model in ``mujoco_warp``.
+
+mujoco_warp's arrays are held as zero-copy torch views (``wp.to_torch``,
+:meth:`WarpBackend.raw`) on the warp device named by ``sim.device`` (``cpu`` or
+``cuda:N``). mujoco_warp computes in float32 while tasks, sensors and actuation
+are float64 code (matmuls and index writes do not mix dtypes), so the interface
+tensors (``qpos``, outputs, float model fields) are float64 mirrors on the same
+device: inputs are pushed into warp at the start of every call and state and
+outputs pulled back at its end. Integer and bool fields are the raw views.
+Parity with the CPU backend is within a tolerance, not bit for bit (see
+``docs/warp_backend.md``).
+
+Per-env model fields are mujoco_warp's batched model arrays (see
+:mod:`.warp_fields`); ``geom_group``, which mujoco_warp shares across worlds, is
+kept per env by this backend and applied to rays through per-world geom
+visibility. On a CUDA device, each distinct ``step(nstep, refresh)`` is
+captured once as a CUDA graph and replayed.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import mujoco
+import numpy as np
+import torch
+
+from sparsetrav.core.sim.backend import EnvIds, SimBackend, SimConfig
+from sparsetrav.core.sim.cpu import apply_sim_config
+from sparsetrav.core.sim.layout import ModelLayout
+from sparsetrav.core.sim.warp_fields import (
+    EMULATED_FIELDS,
+    MAT33_OUTPUTS,
+    RAY_MASK_FIELDS,
+    SET_CONST_OUTPUTS,
+    STATE_FIELDS,
+    batchable_model_fields,
+    copy_model,
+    quat_to_mat,
+    static_geom_frames,
+    tile_per_world,
+)
+
+
+def import_warp():
+    """``(warp, mujoco_warp)``, or an ImportError that says how to install them."""
+    try:
+        import mujoco_warp
+        import warp
+    except ImportError as err:
+        raise ImportError("sim.backend=warp needs the mujoco-warp package "
+                          "(pip install 'sparsetrav-core[warp]', or "
+                          "pip install mujoco-warp==4.0.0)") from err
+    return warp, mujoco_warp
+
+
+class WarpBackend(SimBackend):
+    """``num_envs`` copies of ``model`` as the worlds of one mujoco_warp Data."""
+
+    def __init__(self, model: mujoco.MjModel, num_envs: int, cfg: SimConfig | None = None) -> None:
+        if num_envs < 1:
+            raise ValueError(f"num_envs={num_envs}: need at least one environment")
+        wp, mjw = import_warp()
+        self._wp, self._mjw = wp, mjw
+        self.cfg = cfg or SimConfig(backend="warp")
+        self.model = apply_sim_config(model, self.cfg)
+        self.layout = ModelLayout.from_model(self.model)
+        self.num_envs = num_envs
+        wp.init()
+        try:
+            self._dev = wp.get_device(self.cfg.device)
+        except (RuntimeError, ValueError) as err:
+            raise ValueError(f"sim.device={self.cfg.device!r}: not a warp device here "
+                             f"(have {[str(d) for d in wp.get_devices()]})") from err
+        self.device = torch.device(str(self._dev))
+        self._graphs: dict[tuple[int, bool], object] = {}
+        self._use_graphs = self._dev.is_cuda and self.cfg.cuda_graph
+        with wp.ScopedDevice(self._dev):
+            self._m = mjw.put_model(self.model)
+            # cfrc_ext (external contact forces per body) is an output the base reward
+            # block reads; mujoco_warp fills it only when asked to.
+            self._m.opt.run_rne_postconstraint = True
+            self._d = mjw.make_data(self.model, nworld=num_envs,
+                                    nconmax=self.cfg.nconmax or None,
+                                    njmax=self.cfg.njmax or None)
+        self._batchable = batchable_model_fields(type(self._m))
+        d = self._d
+        # name -> (raw float32 view, float64 mirror); the mirror is what callers see.
+        self._inputs = {name: self._mirror(self._view(getattr(d, name)))
+                        for name in ("qpos", "qvel", "ctrl", "qfrc_applied", "xfrc_applied")}
+        self.qpos, self.qvel, self.ctrl, self.qfrc_applied, self.xfrc_applied = (
+            self._inputs[n][1] for n in ("qpos", "qvel", "ctrl", "qfrc_applied", "xfrc_applied"))
+        self._outputs: dict[str, tuple[torch.Tensor, torch.Tensor]] = {}
+        self._fields: dict[str, tuple[torch.Tensor, torch.Tensor]] = {}
+        self._derived_batched = False
+        self._kinematics_stale = False
+        self._ray_buffers: dict[int, tuple] = {}
+        self._static_geoms = static_geom_frames(self.model, self.device)
+        self.reset()
+        self.forward()
+
+    # -- views -----------------------------------------------------------------
+    def _view(self, array) -> torch.Tensor:
+        return self._wp.to_torch(array, requires_grad=False)
+
+    @staticmethod
+    def _mirror(raw: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        if raw.is_floating_point():
+            return raw, raw.double()
+        return raw, raw  # ints and bools: no conversion needed, share the array
+
+    def _push(self) -> None:
+        """Write callers' float64 inputs and model fields into warp's arrays."""
+        for group in (self._inputs, self._fields):
+            for raw, mirror in group.values():
+                if mirror is not raw:
+                    raw.copy_(mirror)
+
+    def _pull(self, rows: torch.Tensor | None = None) -> None:
+        """Read state and bound outputs back into the float64 mirrors (``rows``: envs)."""
+        for group in (self._inputs, self._outputs):
+            for raw, mirror in group.values():
+                if mirror is raw:
+                    continue
+                if rows is None:
+                    mirror.copy_(raw)
+                else:
+                    mirror[rows] = raw[rows].to(mirror.dtype)
+
+    def raw(self, name: str) -> torch.Tensor:
+        """Zero-copy float32 view of a mujoco_warp Data array (N, ...), e.g. for a GPU
+        consumer that wants no copies; read it after a call, do not keep it across
+        ``model_field`` calls (batching a model field reallocates that field only)."""
+        return self._view(getattr(self._d, name))
+
+    def _output(self, name: str) -> torch.Tensor:
+        if name not in self._outputs:
+            array = getattr(self._d, name, None)
+            if array is None or not hasattr(array, "shape"):
+                raise KeyError(f"{name!r} is not a mujoco_warp Data array; see "
+                               "mujoco_warp.Data for the outputs it has")
+            view = self._view(array)
+            if name in MAT33_OUTPUTS:
+                view = view.view(*view.shape[:-2], 9)
+            self._outputs[name] = self._mirror(view)
+        return self._outputs[name][1]
+
+    @property
+    def xpos(self) -> torch.Tensor:
+        return self._output("xpos")
+
+    @property
+    def xquat(self) -> torch.Tensor:
+        return self._output("xquat")
+
+    @property
+    def site_xpos(self) -> torch.Tensor:
+        return self._output("site_xpos")
+
+    @property
+    def site_xmat(self) -> torch.Tensor:
+        return self._output("site_xmat")
+
+    @property
+    def sensordata(self) -> torch.Tensor:
+        return self._output("sensordata")
+
+    @property
+    def time(self) -> torch.Tensor:
+        return self._output("time")
+
+    def output(self, name: str) -> torch.Tensor:
+        """Any other Data output, (N, ...), e.g. ``cfrc_ext`` (N, nbody, 6) (torque, force)."""
+        return self._output(name)
+
+    # -- stepping ----------------------------------------------------------------
+    def _scope(self):
+        return self._wp.ScopedDevice(self._dev)
+
+    def _refresh(self) -> None:
+        # Position and velocity stages (and their sensors) at the new state, as the
+        # CPU backend's mjSTAGE_VEL; contact forces stay those of the last solve.
+        mjw, m, d = self._mjw, self._m, self._d
+        mjw.fwd_position(m, d)
+        mjw.sensor_pos(m, d)
+        mjw.fwd_velocity(m, d)
+        mjw.sensor_vel(m, d)
+
+    def _advance(self, nstep: int, refresh: bool) -> None:
+        for _ in range(nstep):
+            self._mjw.step(self._m, self._d)
+        if refresh:
+            self._refresh()
+
+    def step(self, nstep: int = 1, refresh: bool = True) -> None:
+        self._push()
+        with self._scope():
+            if not self._use_graphs:
+                self._advance(nstep, refresh)
+            else:
+                graph = self._graphs.get((nstep, refresh))
+                if graph is None:
+                    with self._wp.ScopedCapture(device=self._dev) as capture:
+                        self._advance(nstep, refresh)
+                    graph = self._graphs[(nstep, refresh)] = capture.graph
+                self._wp.capture_launch(graph)
+        self._pull()
+        self._kinematics_stale = not refresh
+
+    def _mask(self, env_ids: EnvIds) -> np.ndarray | None:
+        if env_ids is None:
+            return None
+        if isinstance(env_ids, torch.Tensor):
+            env_ids = env_ids.detach().cpu().numpy()
+        ids = np.asarray(env_ids, dtype=np.int64).reshape(-1)
+        if ids.size and (ids.min() < 0 or ids.max() >= self.num_envs):
+            raise IndexError(f"env_ids out of range [0, {self.num_envs}): {ids.min()}..{ids.max()}")
+        mask = np.zeros(self.num_envs, dtype=bool)
+        mask[ids] = True
+        return mask
+
+    def forward(self, env_ids: EnvIds = None) -> None:
+        # mujoco_warp runs every world; only the envs asked for get their outputs
+        # pulled, so the others keep what their last step left (as on the CPU backend).
+        mask = self._mask(env_ids)
+        self._push()
+        with self._scope():
+            self._mjw.forward(self._m, self._d)
+        self._pull(None if mask is None else torch.from_numpy(mask).to(self.device))
+        self._kinematics_stale = False
+
+    def reset(self, env_ids: EnvIds = None, keyframe: int | str | None = None) -> None:
+        wp = self._wp
+        mask = self._mask(env_ids)
+        if mask is None:
+            mask = np.ones(self.num_envs, dtype=bool)
+        self._push()  # envs not reset keep the inputs callers wrote
+        with self._scope():
+            if keyframe is None:
+                self._mjw.reset_data(self._m, self._d, wp.array(mask, dtype=bool))
+            else:
+                key = self.layout.keyframe(keyframe) if isinstance(keyframe, str) else int(keyframe)
+                if not 0 <= key < self.model.nkey:
+                    raise IndexError(f"keyframe {key} out of range [0, {self.model.nkey})")
+                # Worlds given key -1 are left untouched by reset_data_keyframe.
+                keys = np.where(mask, key, -1).astype(np.int32)
+                self._mjw.reset_data_keyframe(self._m, self._d, wp.array(keys, dtype=int))
+        rows = torch.from_numpy(mask).to(self.device)
+        for raw, mirror in self._inputs.values():
+            mirror[rows] = raw[rows].to(mirror.dtype)
+        time_raw, time_mirror = self._outputs.get("time", (None, None))
+        if time_raw is not None:
+            time_mirror[rows] = time_raw[rows].to(time_mirror.dtype)
+
+    def failed_envs(self) -> torch.Tensor:
+        """Envs whose state is no longer finite (mujoco_warp has no per-world status)."""
+        bad = ~(torch.isfinite(self.qpos).all(dim=1) & torch.isfinite(self.qvel).all(dim=1))
+        return torch.nonzero(bad.cpu()).reshape(-1)
+
+    def failure_message(self, env: int) -> str:
+        return f"env {int(env)}: non-finite qpos/qvel (diverged physics)"
+
+    # -- per-env model fields ----------------------------------------------------
+    def _batch(self, name: str) -> None:
+        array = getattr(self._m, name)
+        if array is None or array.size == 0:
+            return
+        setattr(self._m, name, tile_per_world(self._wp, array, self.num_envs))
+        self._graphs.clear()  # graphs hold the old arrays' addresses
+
+    def model_field(self, name: str) -> torch.Tensor:
+        if name in self._fields:
+            return self._fields[name][1]
+        if name in EMULATED_FIELDS:
+            shared = torch.from_numpy(np.array(getattr(self.model, name))).to(self.device)
+            field = shared.expand(self.num_envs, *shared.shape).clone()
+            self._fields[name] = (field, field)
+            return field
+        if name not in self._batchable:
+            raise KeyError(f"{name!r} is not a per-world model field in mujoco_warp; "
+                           f"batchable: see leading '*' fields of mujoco_warp.Model")
+        if not self._derived_batched:
+            for derived in SET_CONST_OUTPUTS:
+                self._batch(derived)
+            self._derived_batched = True
+        self._batch(name)
+        self._fields[name] = self._mirror(self._view(getattr(self._m, name)))
+        return self._fields[name][1]
+
+    def set_const(self, env_ids: EnvIds = None) -> None:
+        # Every world is recomputed: those not edited get the same constants back.
+        self._push()
+        with self._scope():
+            self._mjw.set_const(self._m, self._d)
+        for raw, mirror in self._fields.values():
+            if mirror is not raw:
+                mirror.copy_(raw)  # set_const may rewrite edited fields (e.g. geom_size)
+        self._place_static_geoms()
+
+    def _place_static_geoms(self) -> None:
+        """World-welded geoms' poses from the per-world ``geom_pos``/``geom_quat``.
+
+        mujoco_warp's kinematics computes the pose of a geom welded to the world only
+        once, in ``make_data``, from the shared model; terrain variants move exactly
+        such geoms per world, so their ``geom_xpos``/``geom_xmat`` are written here.
+        """
+        if not ({"geom_pos", "geom_quat"} & set(self._fields)):
+            return
+        ids, body_pos, body_mat = self._static_geoms
+        if ids.numel() == 0:
+            return
+        pos = self._view(self._m.geom_pos)[:, ids]  # (N|1, G, 3)
+        rot = quat_to_mat(self._view(self._m.geom_quat)[:, ids])  # (N|1, G, 3, 3)
+        xpos = body_pos + (body_mat @ pos[..., None])[..., 0]
+        xmat = body_mat @ rot
+        geom_xpos, geom_xmat = self.raw("geom_xpos"), self.raw("geom_xmat")
+        geom_xpos[:, ids] = xpos.expand(self.num_envs, -1, -1)
+        geom_xmat[:, ids] = xmat.expand(self.num_envs, -1, -1, -1)
+
+    # -- snapshots -----------------------------------------------------------------
+    def _state_arrays(self) -> dict[str, torch.Tensor]:
+        out = {}
+        for name in STATE_FIELDS:
+            array = getattr(self._d, name, None)
+            if array is not None and array.size:
+                out[name] = self._view(array)
+        return out
+
+    def state_dict(self) -> dict[str, dict[str, torch.Tensor]]:
+        self._push()  # inputs written since the last call are part of the state
+        return {
+            "state": {name: v.clone() for name, v in self._state_arrays().items()},
+            "model": {name: mirror.clone() for name, (_, mirror) in self._fields.items()},
+            "outputs": {name: raw.clone() for name, (raw, _) in self._outputs.items()},
+        }
+
+    def load_state_dict(self, state: dict[str, dict[str, torch.Tensor]]) -> None:
+        missing = {"state", "model", "outputs"} - set(state)
+        if missing:
+            raise KeyError(f"backend state is missing {sorted(missing)}: "
+                           "was it saved by WarpBackend.state_dict()?")
+        for name, value in state["model"].items():
+            self._copy(f"model field {name}", self.model_field(name), value)
+        if state["model"]:
+            self.set_const()
+        arrays = self._state_arrays()
+        for name, value in state["state"].items():
+            if name not in arrays:
+                raise KeyError(f"state field {name!r} is not in this backend's state")
+            self._copy(f"state field {name}", arrays[name], value)
+        for name, value in state["outputs"].items():
+            self._output(name)
+            self._copy(f"output {name}", self._outputs[name][0], value)
+        self._pull()
+        self._kinematics_stale = False
+
+    @staticmethod
+    def _copy(what: str, have: torch.Tensor, value: torch.Tensor) -> None:
+        if tuple(have.shape) != tuple(value.shape):
+            raise ValueError(f"{what}: saved shape {tuple(value.shape)} != this backend's "
+                             f"{tuple(have.shape)}; resume with the run's own config "
+                             "(num_envs, task, scene, sim.backend)")
+        have.copy_(value)
+
+    def model_of_env(self, env: int) -> mujoco.MjModel:
+        """A copy of the host model with env ``env``'s per-env fields written in."""
+        m = copy_model(self.model)
+        for name, (_, field) in self._fields.items():
+            target = getattr(m, name)
+            target[...] = field[int(env)].detach().cpu().numpy().reshape(target.shape)
+        mujoco.mj_setConst(m, mujoco.MjData(m))
+        return m
+
+    # -- sensing -----------------------------------------------------------------
+    def _buffers(self, nray: int) -> tuple:
+        if nray not in self._ray_buffers:
+            wp, n, dev = self._wp, self.num_envs, self._dev
+            pnt = torch.zeros(n, nray, 3, dtype=torch.float32, device=self.device)
+            vec = torch.zeros_like(pnt)
+            vec[..., 2] = -1.0  # worlds not asked for cast a harmless ray
+            self._ray_buffers[nray] = (
+                pnt, vec, wp.from_torch(pnt, dtype=wp.vec3), wp.from_torch(vec, dtype=wp.vec3),
+                wp.empty(nray, dtype=int, device=dev), wp.empty((n, nray), dtype=float, device=dev),
+                wp.empty((n, nray), dtype=int, device=dev),
+                wp.empty((n, nray), dtype=wp.vec3, device=dev))
+        return self._ray_buffers[nray]
+
+    def ray(self, origins: torch.Tensor, directions: torch.Tensor,
+            geomgroup: Sequence[int] | None = None, include_static: bool = True,
+            exclude_body: int = -1, env_ids: EnvIds = None) -> tuple[torch.Tensor, torch.Tensor]:
+        mask = self._mask(env_ids)
+        rows = slice(None) if mask is None else torch.from_numpy(mask).to(self.device)
+        nray = directions.shape[1]
+        pnt, vec, wpnt, wvec, exclude, dist, geomid, normal = self._buffers(nray)
+        pnt[rows] = origins.to(self.device, torch.float32).expand(-1, nray, -1)
+        vec[rows] = directions.to(self.device, torch.float32)
+        exclude.fill_(int(exclude_body))
+        group = self._ray_groups(geomgroup)
+        self._push()
+        with self._scope():
+            if self._kinematics_stale:
+                # Rays read geom poses; after a step without refresh they are one
+                # substep old, while the CPU backend's rays use the current qpos.
+                self._mjw.kinematics(self._m, self._d)
+                self._kinematics_stale = False
+            restore = self._hide_geoms(geomgroup)
+            try:
+                self._mjw.rays(self._m, self._d, wpnt, wvec, group, bool(include_static),
+                               exclude, dist, geomid, normal)
+            finally:
+                if restore is not None:
+                    restore()
+        d, g = self._view(dist), self._view(geomid)
+        return d[rows].double(), g[rows].clone()
+
+    def _ray_groups(self, geomgroup: Sequence[int] | None):
+        vec6 = self._mjw._src.types.vec6
+        if geomgroup is None or "geom_group" in self._fields:
+            return vec6(-1.0, -1.0, -1.0, -1.0, -1.0, -1.0)  # no group filter in the kernel
+        flags = [float(bool(v)) for v in geomgroup]
+        if len(flags) != 6:
+            raise ValueError(f"geomgroup={list(geomgroup)}: need six 0/1 flags")
+        return vec6(*flags)
+
+    def _hide_geoms(self, geomgroup: Sequence[int] | None):
+        """With a per-env ``geom_group``, hide each world's geoms outside ``geomgroup``
+        for one ray cast; returns the function that puts their visibility back."""
+        if geomgroup is None or "geom_group" not in self._fields:
+            return None
+        allowed = torch.tensor([bool(v) for v in geomgroup], device=self.device)
+        hidden = ~allowed[self._fields["geom_group"][1].clamp(0, 5).long()]
+        for name in RAY_MASK_FIELDS:
+            self.model_field(name)
+        # The raw arrays, written directly: the mirrors stay as callers left them.
+        rgba, matid = (self._fields[name][0] for name in RAY_MASK_FIELDS)
+        alpha, mats = rgba[..., 3].clone(), matid.clone()
+        rgba[..., 3] = torch.where(hidden, torch.zeros_like(alpha), alpha)
+        matid.copy_(torch.where(hidden, torch.full_like(mats, -1), mats))
+
+        def restore() -> None:
+            rgba[..., 3] = alpha
+            matid.copy_(mats)
+        return restore
