@@ -98,3 +98,10 @@ def test_resume_without_state_file_warns_and_continues(tmp_path, one_thread):
         again = train_teacher(cfg, resume=run, progress=False, total_iterations=4)
     assert again["exact_resume"] is False and again["iterations"] == 4
     assert first["iterations"] == 3
+
+
+def test_run_folders_started_in_the_same_second_do_not_collide(tmp_path):
+    from sparsetrav.core.learn.teacher import new_run_dir
+
+    folders = [new_run_dir(tmp_path, "distill_traverse") for _ in range(3)]
+    assert len(set(folders)) == 3 and all(f.is_dir() for f in folders)

@@ -40,9 +40,17 @@ def latest_checkpoint(run_dir: pathlib.Path) -> pathlib.Path | None:
 
 def new_run_dir(root: pathlib.Path, task: str) -> pathlib.Path:
     stamp = dt.datetime.now().strftime("%Y%m%d-%H%M%S")
-    path = root / f"{task}-{stamp}"
-    path.mkdir(parents=True, exist_ok=False)
-    return path
+    root.mkdir(parents=True, exist_ok=True)
+    # Runs started within the same second (an ablation's students, scripted sweeps)
+    # get a suffix rather than colliding.
+    for k in range(1000):
+        path = root / (f"{task}-{stamp}" if k == 0 else f"{task}-{stamp}-{k}")
+        try:
+            path.mkdir(exist_ok=False)
+            return path
+        except FileExistsError:
+            continue
+    raise FileExistsError(f"{root}: 1000 run folders named {task}-{stamp}*; clean up")
 
 
 def train_teacher(cfg: TrainConfig, runs_root: pathlib.Path = pathlib.Path("runs"),
