@@ -46,8 +46,11 @@ def test_teacher_ppo_iteration(benchmark, task):
             runner.learn(num_learning_iterations=1)
 
     def reference():
-        for _ in range(steps):
-            env.step(0.3 * torch.randn(NUM_ENVS, env.num_actions, generator=gen))
+        # Inference mode, as rsl-rl's rollout: the env's buffers become inference
+        # tensors during learn() and may only be updated in place under it.
+        with torch.inference_mode():
+            for _ in range(steps):
+                env.step(0.3 * torch.randn(NUM_ENVS, env.num_actions, generator=gen))
 
     interleaved(benchmark, candidate, reference, NUM_ENVS * steps, "env-steps/s",
                 f"{task} env stepped alone (random actions), {NUM_ENVS} envs, {NTHREAD} threads",
