@@ -76,35 +76,39 @@ class SimBackend(abc.ABC):
     xfrc_applied: torch.Tensor  # (N, nbody, 6) applied Cartesian force/torque, world frame
 
     # -- outputs (read-only) ---------------------------------------------------
-    @property
     @abc.abstractmethod
+    def _output(self, name: str) -> torch.Tensor:
+        """The (N, ...) view of output ``name`` (bound and cached on first use)."""
+
+    @property
     def xpos(self) -> torch.Tensor:
         """(N, nbody, 3) body frame positions, world [m]."""
+        return self._output("xpos")
 
     @property
-    @abc.abstractmethod
     def xquat(self) -> torch.Tensor:
         """(N, nbody, 4) body orientations, world, (w, x, y, z)."""
+        return self._output("xquat")
 
     @property
-    @abc.abstractmethod
     def site_xpos(self) -> torch.Tensor:
         """(N, nsite, 3) site positions, world [m]."""
+        return self._output("site_xpos")
 
     @property
-    @abc.abstractmethod
     def site_xmat(self) -> torch.Tensor:
         """(N, nsite, 9) site orientations, world, row-major 3×3."""
+        return self._output("site_xmat")
 
     @property
-    @abc.abstractmethod
     def sensordata(self) -> torch.Tensor:
         """(N, nsensordata) sensor outputs; slice with ``layout.sensor_slice(name)``."""
+        return self._output("sensordata")
 
     @property
-    @abc.abstractmethod
     def time(self) -> torch.Tensor:
         """(N,) simulation time of each env [s]."""
+        return self._output("time")
 
     # -- stepping ----------------------------------------------------------------
     @abc.abstractmethod

@@ -94,30 +94,6 @@ class CpuBackend(SimBackend):
             self._batch.forward()  # fill the newly bound field for the current state
         return self._outputs[name]
 
-    @property
-    def xpos(self) -> torch.Tensor:
-        return self._output("xpos")
-
-    @property
-    def xquat(self) -> torch.Tensor:
-        return self._output("xquat")
-
-    @property
-    def site_xpos(self) -> torch.Tensor:
-        return self._output("site_xpos")
-
-    @property
-    def site_xmat(self) -> torch.Tensor:
-        return self._output("site_xmat")
-
-    @property
-    def sensordata(self) -> torch.Tensor:
-        return self._output("sensordata")
-
-    @property
-    def time(self) -> torch.Tensor:
-        return self._output("time")
-
     def output(self, name: str) -> torch.Tensor:
         """Any other MjData output field, (N, ...); see ``mujoco.batch.DATA_FIELDS``."""
         if name not in mujoco.batch.DATA_FIELDS:

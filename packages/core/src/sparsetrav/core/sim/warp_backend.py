@@ -145,30 +145,6 @@ class WarpBackend(SimBackend):
             self._outputs[name] = self._mirror(view)
         return self._outputs[name][1]
 
-    @property
-    def xpos(self) -> torch.Tensor:
-        return self._output("xpos")
-
-    @property
-    def xquat(self) -> torch.Tensor:
-        return self._output("xquat")
-
-    @property
-    def site_xpos(self) -> torch.Tensor:
-        return self._output("site_xpos")
-
-    @property
-    def site_xmat(self) -> torch.Tensor:
-        return self._output("site_xmat")
-
-    @property
-    def sensordata(self) -> torch.Tensor:
-        return self._output("sensordata")
-
-    @property
-    def time(self) -> torch.Tensor:
-        return self._output("time")
-
     def output(self, name: str) -> torch.Tensor:
         """Any other Data output, (N, ...), e.g. ``cfrc_ext`` (N, nbody, 6) (torque, force)."""
         return self._output(name)
