@@ -156,8 +156,15 @@ def test_jump_down_landing_terms_on_the_ground(jump_down):
     env, task = jump_down, jump_down.task
     _stand(env)
     task.goal.trigger[:] = False
+    task.released[:] = False
     assert (task.landing_contact_reward(env) == 0).all()
+    # Trigger on but hooks never left the bar (standing under a low bar, still hooked):
+    # nothing, or standing while hooked pays the landing terms.
     task.goal.trigger[:] = True
+    assert (task.landing_contact_reward(env) == 0).all()
+    assert (task.root_height_reward(env) == 0).all()
+    task.bookkeep(env)  # trigger on, no hook at a bar: released
+    assert task.released.all()
     torch.testing.assert_close(task.landing_contact_reward(env),
                                torch.full((2,), 2.0, dtype=torch.float64))
     sigma = task.config.root_height_sigma  # the base is 3 mm below its standing height

@@ -5,6 +5,16 @@ control step ``dt`` for rate-like terms, so weights read as "per second" and do
 not change with the control rate), sums, and keeps per-episode sums per term
 for the logs. Event terms (termination penalties, one-off bonuses, progress
 counts) set ``dt_scaled=False``: their weight is what one event is worth.
+
+Forfeit on failure. A term marked ``forfeit_on_failure`` (the dense progress
+counts) is handed back when its episode ends in a failure: the step that fails
+also pays ``forfeit`` = minus what those terms earned since the reset. Progress
+is re-earned after every reset, so without this a policy that lunges at the
+goal and falls collects the progress, pays the fall once, and starts again;
+with γ = 0.99 at 50 Hz a fall a second later is discounted to about half, and
+the 2026-12-13 teacher runs of jump-up, brachiation and ducking all settled on
+exactly that (progress 130–250 per episode against a −200 fall). With the
+forfeit, progress only counts if the robot is still up at the end.
 """
 
 from __future__ import annotations
@@ -23,6 +33,7 @@ class RewardTerm:
     fn: RewardFn
     weight: float
     dt_scaled: bool = True
+    forfeit_on_failure: bool = False
 
     def __post_init__(self) -> None:
         if not self.name.isidentifier():
@@ -44,13 +55,20 @@ class RewardManager:
         if dupes:
             raise ValueError(f"reward terms named twice: {dupes}")
         self.terms = [t for t in terms if t.weight != 0.0]
+        if "forfeit" in names:
+            raise ValueError("reward term name 'forfeit' is the manager's own; rename the term")
         self.names = [t.name for t in self.terms]
+        self.forfeited = torch.tensor([t.forfeit_on_failure for t in self.terms], device=device)
+        if self.forfeited.any():
+            self.names.append("forfeit")
         self.dt = dt
-        n = len(self.terms)
+        n = len(self.names)
         self.step_terms = torch.zeros(num_envs, n, device=device)
         self.episode_sums = torch.zeros(num_envs, n, device=device)
 
-    def compute(self, env) -> torch.Tensor:
+    def compute(self, env, failed: torch.Tensor | None = None) -> torch.Tensor:
+        """Weighted sum (N,) of this step; ``failed`` (N,) bool marks episodes ending in a
+        failure now (they forfeit their ``forfeit_on_failure`` terms)."""
         for i, term in enumerate(self.terms):
             value = term.fn(env)
             if value.shape != self.step_terms.shape[:1]:
@@ -58,6 +76,11 @@ class RewardManager:
                                  f" expected ({self.step_terms.shape[0]},)")
             scale = term.weight * (self.dt if term.dt_scaled else 1.0)
             self.step_terms[:, i] = value.to(self.step_terms.dtype) * scale
+        if self.forfeited.any():
+            k = len(self.terms)
+            earned = (self.episode_sums[:, :k] + self.step_terms[:, :k])[:, self.forfeited]
+            lost = failed if failed is not None else torch.zeros_like(earned[:, 0], dtype=bool)
+            self.step_terms[:, k] = -earned.sum(dim=1) * lost
         self.episode_sums += self.step_terms
         return self.step_terms.sum(dim=1)
 

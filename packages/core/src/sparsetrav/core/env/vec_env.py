@@ -205,10 +205,11 @@ class SparsetravEnv(VecEnv):
             failed |= mask
         self.terminated = failed
         time_out = (self.episode_length_buf >= self.max_episode_length) & ~failed
-        reward = self.rewards.compute(self)
+        reward = self.rewards.compute(self, failed)
         reward = torch.nan_to_num(reward, nan=0.0, posinf=0.0, neginf=0.0)
         done = failed | time_out
-        success = self.task.success(self)
+        # An episode that ends in a failure is no success, whatever it did before.
+        success = self.task.success(self) & ~failed
 
         logs = {}
         reset_ids = torch.nonzero(done).flatten()

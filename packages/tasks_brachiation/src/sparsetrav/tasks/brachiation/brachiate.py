@@ -138,9 +138,12 @@ class Brachiate(LadderTask):
         c = self.config
         return [
             RewardTerm("goal_tracking", self.goal_tracking, c.goal_tracking),
-            RewardTerm("progress_base", self.progress_base, c.progress, dt_scaled=False),
-            RewardTerm("progress_hand_l", self.progress_hand_l, c.progress, dt_scaled=False),
-            RewardTerm("progress_hand_r", self.progress_hand_r, c.progress, dt_scaled=False),
+            RewardTerm("progress_base", self.progress_base, c.progress, dt_scaled=False,
+                       forfeit_on_failure=True),
+            RewardTerm("progress_hand_l", self.progress_hand_l, c.progress, dt_scaled=False,
+                       forfeit_on_failure=True),
+            RewardTerm("progress_hand_r", self.progress_hand_r, c.progress, dt_scaled=False,
+                       forfeit_on_failure=True),
             RewardTerm("stagnation", self.stagnation, c.stagnation, dt_scaled=False),
             RewardTerm("fall", self.fall, c.fall, dt_scaled=False),
         ]

@@ -15,10 +15,10 @@ Reward block (paper's table, "Task: jump-down"):
 term (weight, per second × dt or per event): definition
 
 - landing_contact (5, × dt): number of feet in contact (> 1 N) lying more than
-  ``landing_below_bar`` below the hang bar's axis; after the trigger only.
+  ``landing_below_bar`` below the hang bar's axis; after the release only.
 - root_height (3, × dt): exp(-((z_base - z_stand) / σ)²), σ =
   ``root_height_sigma``, z_stand = base height of the robot's standing
-  keyframe; after the trigger only.
+  keyframe; after the release only.
 - descent_braking (−0.25, × dt): Σ over feet lower than ``near_ground`` of the
   foot speed [m/s].
 - bar_contact_after_release (−1, × dt): hooks with contact > 1 N once
@@ -35,8 +35,12 @@ term (weight, per second × dt or per event): definition
   below ``fall_height`` (as ducking's −200 and our jump-up/brachiate terms: a
   fall must cost more than the limit terms an episode would still pay).
 
-Gating landing and root height on the trigger gives the trigger its meaning:
-before it, the block pays nothing for leaving the bar. Failures:
+Landing and root height pay only after the release (trigger on, then no hook at
+any bar at some step since), which gives the trigger its meaning: before it,
+the block pays nothing for leaving the bar. Gating them on the trigger alone
+(until 2026-12-13) let the lowest ladders (1.6 m) pay both terms to a robot
+standing under the bar with its hooks still on it; the 5 M-step run settled
+there (feet down, upright, at standing height, hooks on: 0 % stable landings). Failures:
 ``out_of_bounds``; ``fell`` (base below ``fall_height``).
 """
 
@@ -138,11 +142,11 @@ class JumpDown(LadderTask):
 
     def landing_contact_reward(self, env) -> torch.Tensor:
         low = self.foot_z(env) < (self.bar_z - self.config.landing_below_bar)[:, None]
-        return (self.contacts.foot_contact & low).sum(dim=1).double() * self.goal.trigger
+        return (self.contacts.foot_contact & low).sum(dim=1).double() * self.released
 
     def root_height_reward(self, env) -> torch.Tensor:
         err = (env.base_pos[:, 2] - self.stand_height) / self.config.root_height_sigma
-        return torch.exp(-err**2) * self.goal.trigger
+        return torch.exp(-err**2) * self.released
 
     def descent_braking_reward(self, env) -> torch.Tensor:
         speed = torch.linalg.norm(env.body_lin_vel[:, env.ids.foot_bodies], dim=-1)

@@ -362,10 +362,10 @@ class DuckingTask(Task):
     def reward_terms(self) -> list[RewardTerm]:
         w = self.config.rewards
         rate = (goal_tracking, heading, stand_still, overhead_contact)
-        event = (progress, fall)
         return ([RewardTerm(fn.__name__, fn, getattr(w, fn.__name__)) for fn in rate]
-                + [RewardTerm(fn.__name__, fn, getattr(w, fn.__name__), dt_scaled=False)
-                   for fn in event])
+                + [RewardTerm("progress", progress, w.progress, dt_scaled=False,
+                              forfeit_on_failure=True),
+                   RewardTerm("fall", fall, w.fall, dt_scaled=False)])
 
     def failures(self, env) -> dict[str, torch.Tensor]:
         low = env.base_pos[:, 2] < self.config.min_base_height
