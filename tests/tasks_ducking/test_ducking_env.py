@@ -77,6 +77,7 @@ def test_randomized_starts_goals_and_obstacles_stay_in_range_and_cover_it(make_d
     assert diameters.min() >= 0.01 and diameters.max() <= 0.05
 
     ids = torch.arange(env.num_envs)
+    env.curriculum.levels[:] = 1.0  # the goal distance follows the env's level: full at 1
     starts, yaws, goal_dx, goal_y, variants = [], [], [], [], []
     for _ in range(10):
         task.reset(env, ids)
@@ -103,6 +104,23 @@ def test_randomized_starts_goals_and_obstacles_stay_in_range_and_cover_it(make_d
     # Initial-state randomization: y within the paper's +-0.5 m, spread over it.
     assert starts[:, 1].abs().max() <= 0.5 and starts[:, 1].std() > 0.2
     assert len(torch.unique(torch.cat(variants))) == 16  # every variant is used
+
+
+def test_goal_distance_follows_the_env_level(make_ducking_env):
+    env = make_ducking_env(num_envs=32, terrain_variants=8, curriculum_levels=1)
+    task, floor = env.task, env.task.config.goal_floor
+    ids = torch.arange(env.num_envs)
+    env.curriculum.levels[:] = 1.0
+    env.gen.manual_seed(5)
+    task.reset(env, ids)
+    full = task.goal - env.base_pos[:, :2]
+    for level in (0.0, 0.5):
+        env.curriculum.levels[:] = level
+        env.gen.manual_seed(5)  # same starts, variants and full goals as above
+        task.reset(env, ids)
+        way = task.goal - env.base_pos[:, :2]
+        torch.testing.assert_close(way, (floor + (1 - floor) * level) * full)
+    assert 0.2 < (floor * full).norm(dim=1).max() < 1.0  # level 0: about one step away
 
 
 def test_map_sees_the_assigned_bars_not_the_robot(make_ducking_env):

@@ -164,9 +164,12 @@ class TerrainPool:
                     pos[k, s], quat[k, s], size[k, s] = rec.pos, rec.quat, rec.size
                 if not used:
                     pos[k, s, 2] -= PARK_DEPTH
-        self._pos, self._quat = torch.from_numpy(pos), torch.from_numpy(quat)
-        self._size, self._active = torch.from_numpy(size), torch.from_numpy(active)
-        self.variant_of_env = torch.zeros(backend.num_envs, dtype=torch.long)
+        # On the backend's device: they are indexed by env-side (device) variant ids.
+        pos, quat, size, active = (torch.as_tensor(a, device=backend.device)
+                                   for a in (pos, quat, size, active))
+        self._pos, self._quat, self._size, self._active = pos, quat, size, active
+        self.variant_of_env = torch.zeros(backend.num_envs, dtype=torch.long,
+                                          device=backend.device)
 
     def assign(self, backend: SimBackend, env_ids: torch.Tensor, variants: torch.Tensor) -> None:
         """Give env ``env_ids[i]`` terrain variant ``variants[i]``."""

@@ -37,6 +37,7 @@ from sparsetrav.core.env.task import Task
 from sparsetrav.core.plugins import Registry, get_registry
 from sparsetrav.core.sim import SimConfig, make_backend
 from sparsetrav.core.sim.actuated import ActuatedRobot
+from sparsetrav.core.sim.device import device_scope
 from sparsetrav.core.sysid.extension import load_extension
 
 ACTION_CLIP = 10.0  # raw policy outputs beyond this are clipped (before scaling)
@@ -64,13 +65,20 @@ class SparsetravEnv(VecEnv):
     def __init__(self, task: Task, cfg: EnvConfig | None = None,
                  registry: Registry | None = None) -> None:
         cfg = cfg or EnvConfig()
+        self.device = torch.device(cfg.sim.device)
+        # Task, sensor and actuation code allocates without device=; running it in the
+        # env's default-device scope puts those tensors on the backend's device.
+        with device_scope(self.device):
+            self._build(task, cfg, registry)
+
+    def _build(self, task: Task, cfg: EnvConfig, registry: Registry | None) -> None:
         self.env_cfg, self.task = cfg, task
         self.cfg = {"env": dataclasses.asdict(cfg), "task": dataclasses.asdict(task.config)}
         self.registry = registry or get_registry()
         self.robot = self.registry.get("robot", task.config.robot)
         self.num_envs = cfg.num_envs
-        self.device = torch.device(cfg.sim.device)
-        self.gen = torch.Generator().manual_seed(cfg.seed)
+        # On the env's device: draws made under the device scope must use a generator there.
+        self.gen = torch.Generator(device=self.device).manual_seed(cfg.seed)
         self.np_rng = np.random.default_rng(cfg.seed)
 
         spec = task.build_scene(self)
@@ -78,13 +86,15 @@ class SparsetravEnv(VecEnv):
         extension = load_extension(cfg.model_extension, self.registry)
         extension.apply_model(self.model, self.robot.joint_names)
         self.backend = make_backend(self.model, self.num_envs, cfg.sim)
+        self.device = self.backend.device  # e.g. "cuda" resolved to the index warp chose
         joints = self.robot.joint_table()
         # The actuation models step at the physics rate, so they take their timing from
         # the sim config (a validation profile may change dt and substeps).
         actuation = dataclasses.replace(self.robot.actuation(), dt=cfg.sim.dt,
                                         substeps=cfg.sim.substeps)
         actuation = extension.apply_actuation(actuation)
-        self.pipeline = ActuationPipeline(actuation, num_envs=self.num_envs, joints=joints)
+        self.pipeline = ActuationPipeline(actuation, num_envs=self.num_envs, joints=joints,
+                                         device=self.device)
         self.actuated = ActuatedRobot(self.backend, self.pipeline)
         self.dt = cfg.sim.control_dt
         self.max_episode_length = round(task.config.episode_length_s / self.dt)
@@ -180,7 +190,12 @@ class SparsetravEnv(VecEnv):
         return self._obs
 
     def step(self, actions: torch.Tensor):
-        self.actions = actions.detach().to(torch.float64).clamp(-ACTION_CLIP, ACTION_CLIP)
+        with device_scope(self.device):  # resets and task hooks allocate inside a step
+            return self._step(actions)
+
+    def _step(self, actions: torch.Tensor):
+        self.actions = actions.detach().to(self.device, torch.float64).clamp(-ACTION_CLIP,
+                                                                             ACTION_CLIP)
         scale = self.task.config.action_scale
         self.targets[:, self.ids.action_joints] = (
             self.action_offset[self.ids.action_joints] + scale * self.actions)

@@ -16,11 +16,12 @@ from sparsetrav.core.actuation.target_filter import FilterResult
 from sparsetrav.core.sim.backend import SimBackend
 
 
-def _as_index(idx: np.ndarray) -> slice | torch.Tensor:
-    """A slice when the addresses are contiguous (a view, no gather), else an index tensor."""
+def _as_index(idx: np.ndarray, device: torch.device) -> slice | torch.Tensor:
+    """A slice when the addresses are contiguous (a view, no gather), else an index tensor
+    on the backend's device (a CPU index into CUDA rows would cost a copy per use)."""
     if idx.size and np.array_equal(idx, np.arange(idx[0], idx[0] + idx.size)):
         return slice(int(idx[0]), int(idx[0]) + idx.size)
-    return torch.from_numpy(idx)
+    return torch.as_tensor(idx, device=device)
 
 
 class ActuatedRobot:
@@ -41,14 +42,15 @@ class ActuatedRobot:
         self.backend = backend
         self.pipeline = pipeline
         self.substeps = pipeline.config.substeps
-        self._qpos = _as_index(layout.qpos_index(names))
-        self._dof = _as_index(layout.dof_index(names))
+        self._qpos = _as_index(layout.qpos_index(names), backend.device)
+        self._dof = _as_index(layout.dof_index(names), backend.device)
         joint_ids = [layout.joint(n) for n in names]
         act_of_joint = {int(j): a for a, j in enumerate(layout.actuator_trnid)}
         missing = [n for n, j in zip(names, joint_ids, strict=True) if j not in act_of_joint]
         if missing:
             raise ValueError(f"joints without a motor actuator in the model: {missing}")
-        self._ctrl = _as_index(np.array([act_of_joint[j] for j in joint_ids], dtype=np.int64))
+        self._ctrl = _as_index(np.array([act_of_joint[j] for j in joint_ids], dtype=np.int64),
+                               backend.device)
 
     @property
     def q(self) -> torch.Tensor:

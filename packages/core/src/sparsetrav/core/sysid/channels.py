@@ -89,7 +89,8 @@ class _ActuationChannel(Channel):
         cfg = self.base
         for name, params in values.items():
             effect = self.effects[name]
-            cfg = effect.apply_actuation(cfg, effect.check(params))
+            if effect.apply_actuation is not None:  # model-side effects: the dynamics channel
+                cfg = effect.apply_actuation(cfg, effect.check(params))
         return cfg
 
     def _grouped(self, candidates: Sequence[Values]):

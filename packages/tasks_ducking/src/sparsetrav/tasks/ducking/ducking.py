@@ -58,7 +58,13 @@ Curriculum
     f = floor + (1 − floor)·ℓ (lower is harder; level 0 with floor 0 puts every
     bar at 1.5 m, above the standing robot's 1.39 m), and the obstacle count
     from ``(lo, lo + round(ℓ·(hi − lo)))`` of ``terrain.count``. Level 1 opens
-    both full ranges.
+    both full ranges. The goal distance grows with the env's own level too: the
+    goal sits at the fraction g = ``goal_floor`` + (1 − ``goal_floor``)·ℓ of the
+    way from the start to the goal described above (g = 1 from level 1). Our
+    addition, not AME-2's: with the full distance (2–5 m) at level 0 no
+    success is possible before the teacher walks, so the curriculum could not
+    move during the first millions of steps (2026-12-13 runs: 4.4 M steps,
+    level 0); at level 0 the goal is about one step away.
 """
 
 from __future__ import annotations
@@ -111,6 +117,7 @@ class DuckingConfig(TaskConfig):
     goal_beyond: tuple[float, float] = (0.8, 1.5)  # goal x past the farthest obstacle centre
     goal_lateral: tuple[float, float] = (-0.5, 0.5)  # goal world y
     goal_radius: float = 0.3  # planar base distance that counts as reached
+    goal_floor: float = 0.15  # fraction of the start-to-goal way the goal sits at level 0
     start_margin: float = 0.5  # base x at least this far before the nearest obstacle end
     start_yaw: float = 0.3  # start heading drawn from U(±start_yaw)
     min_base_height: float = 0.3  # base z below this is a fall
@@ -125,6 +132,9 @@ class DuckingConfig(TaskConfig):
         if self.curriculum_levels < 1:
             raise ValueError(f"DuckingConfig.curriculum_levels={self.curriculum_levels!r}: "
                              "need at least one level")
+        if not 0.0 < self.goal_floor <= 1.0:
+            raise ValueError(f"DuckingConfig.goal_floor={self.goal_floor!r}: a fraction in "
+                             "(0, 1] (1 = the full goal distance at every level)")
         if not 0.0 <= self.curriculum_floor <= 1.0:
             raise ValueError(f"DuckingConfig.curriculum_floor={self.curriculum_floor!r}: a "
                              "fraction in [0, 1]")
@@ -310,8 +320,10 @@ class DuckingTask(Task):
 
         u = torch.rand(n, 2, generator=gen, dtype=torch.float64)
         (bx0, bx1), (gy0, gy1) = cfg.goal_beyond, cfg.goal_lateral
-        self.goal[env_ids, 0] = self.last_x[variants] + bx0 + (bx1 - bx0) * u[:, 0]
-        self.goal[env_ids, 1] = gy0 + (gy1 - gy0) * u[:, 1]
+        full = torch.stack([self.last_x[variants] + bx0 + (bx1 - bx0) * u[:, 0],
+                            gy0 + (gy1 - gy0) * u[:, 1]], dim=1)
+        way = cfg.goal_floor + (1.0 - cfg.goal_floor) * env.curriculum.levels[env_ids]
+        self.goal[env_ids] = qpos[:, :2] + way[:, None] * (full - qpos[:, :2])
         self.closest[env_ids] = torch.linalg.norm(self.goal[env_ids] - qpos[:, :2], dim=1)
         self.progress_steps[env_ids] = 0.0
         self.touched[env_ids] = False

@@ -1,0 +1,269 @@
+"""The ``dynamics`` replay channel: short windows rolled out from measured states.
+
+Each window starts from the measured q, q̇ of one joint-state sample and runs
+``WINDOW_S`` of simulation under the logged commanded targets through the
+simulator's own path (:class:`ActuatedRobot`: ``ActuationPipeline`` ->
+``CpuBackend`` physics, 4 substeps per control step); predicted q, q̇ at the
+window's samples are compared with the measured ones. This is where effects
+that do not change the torque computed from the measured state show: joint
+friction (MuJoCo's dof fields) and a motor zero offset (the drive sees the
+encoder's ``q + δ`` in both sim and log, but gravity acts on the true ``q``).
+
+Choices (docs/sysid.md, "Dynamics channel"):
+
+* Windows of 0.2 s (10 control steps): long enough for a friction or
+  gravity-gradient error to build up against the stand PD (natural periods
+  20-130 ms), short enough that the measured start state's noise and the
+  model's own mass / armature errors stay below the effects worth naming.
+  At most ``MAX_WINDOWS`` windows, evenly spread, bound the cost on long logs.
+* Fixed base only. The log holds joint states, not the base's pose and twist
+  (``/imu`` gives orientation, no position or linear velocity), so a floating
+  base cannot be started from measured states. A scene without a free joint is
+  used as is; a floating scene is welded only when the log says the robot was
+  on a stand (``stand: true`` in ``/sparsetrav/config``); else the channel is
+  skipped with a note.
+* Battery factor and thermal state are the measured / replayed ones at every
+  control step (as in the actuator channel), so the battery and thermal models'
+  errors stay in their own channels; effects accepted on the actuator channel
+  are applied as fixed values (``depends_on``), so their trajectory change is
+  not mistaken for friction.
+* Rows are q and q̇ residuals divided by their noise floor (per joint, from the
+  baseline residual's sample-to-sample differences), so both quantities and all
+  joints weigh by their information; the channel's unit is that noise floor.
+
+``mujoco.rollout`` is not used: it rolls out open-loop control sequences, and
+the PD + envelope + battery loop closes every substep in the torch pipeline.
+The batch underneath (``mujoco.batch``, via ``CpuBackend``) runs the windows
+of all candidates as parallel simulations instead.
+"""
+
+from __future__ import annotations
+
+import copy
+from collections.abc import Mapping, Sequence
+
+import mujoco
+import mujoco.batch
+import numpy as np
+import torch
+
+from sparsetrav.core.actuation import ActuationConfig, ActuationPipeline
+from sparsetrav.core.logs import RobotLog
+from sparsetrav.core.sim.actuated import ActuatedRobot
+from sparsetrav.core.sim.backend import SimConfig
+from sparsetrav.core.sim.cpu import CpuBackend
+from sparsetrav.core.sysid.channels import (
+    ActuatorChannel,
+    Values,
+    _ActuationChannel,
+    command_index,
+    substep_torques,
+)
+from sparsetrav.core.sysid.effect import Effect
+
+WINDOW_S = 0.2
+MAX_WINDOWS = 60
+Q_FLOOR_MIN = 1e-5  # rad; floors below this are quantization artefacts, not information
+QD_FLOOR_MIN = 1e-4  # rad/s
+
+# MjModel fields a model-side effect may write, carried per simulation (numeric arrays).
+_MODEL_FIELDS = None
+
+
+def _model_fields(model: mujoco.MjModel) -> list[str]:
+    global _MODEL_FIELDS
+    if _MODEL_FIELDS is None:
+        _MODEL_FIELDS = sorted(f for f in mujoco.batch.MODEL_FIELDS if not f.startswith("opt.")
+                               and isinstance(getattr(model, f, None), np.ndarray))
+    return _MODEL_FIELDS
+
+
+class DynamicsChannel(_ActuationChannel):
+    """Windows rolled out from measured states; residual (predicted - measured) / noise floor.
+
+    Attributes (besides Channel's): starts (W,) sample index of each window start;
+    steps: samples per window; row_names: ``<joint>`` (q rows) and ``<joint>.qd``.
+    """
+
+    name, unit = "dynamics", "noise floor"
+    depends_on = ("actuator",)
+
+    def __init__(self, log: RobotLog, base: ActuationConfig, joints, effects: Mapping[str, Effect],
+                 model: mujoco.MjModel):
+        super().__init__(log, base, joints, effects)
+        self.model = model
+        self.sim = SimConfig(dt=base.dt)
+        names = list(joints.names)
+        self._dof_ids = [int(model.jnt_dofadr[model.joint(n).id]) for n in names]
+        t, j = log.q.shape
+        self.steps = max(1, round(WINDOW_S / base.control_dt))
+        self.starts = self._window_starts(log, self.steps)
+        if self.starts.size < 4:
+            raise ValueError(f"log {log.path}: only {self.starts.size} dynamics windows of "
+                             f"{WINDOW_S} s without NaN joint states; at least 4 are needed")
+        self._cmd = torch.from_numpy(log.cmd_q[command_index(log)])
+        q, qd = log.q, np.nan_to_num(log.qd)
+        take = self.starts[:, None] + np.arange(1, self.steps + 1)[None]  # (W, L) samples
+        self._q0 = torch.from_numpy(q[self.starts])
+        self._qd0 = torch.from_numpy(qd[self.starts])
+        self._meas = np.stack([q[take], qd[take]], axis=2)  # (W, L, 2, J)
+        self._v = None
+        if log.voltage.size:
+            self._v = torch.from_numpy(np.interp(log.t, log.battery_t, log.voltage))
+        self._thermal = None
+        if log.has_effort:
+            self._thermal = ActuatorChannel._replay_thermal(
+                base, joints, substep_torques(log, base, joints))
+        self.times = np.broadcast_to(log.t[take][:, :, None, None], self._meas.shape).ravel()
+        self.joint = np.broadcast_to((np.arange(2)[:, None] * j + np.arange(j)[None]),
+                                     self._meas.shape).ravel()
+        self.row_names = (*names, *(f"{n}.qd" for n in names))
+        self._floor = np.ones((2, j))
+        raw = self._raw([{}])[0]
+        self._floor = self._noise_floor(raw)
+
+    @staticmethod
+    def _window_starts(log: RobotLog, steps: int) -> np.ndarray:
+        """Non-overlapping window starts whose samples are all finite, at most MAX_WINDOWS."""
+        t = log.q.shape[0]
+        ok = np.isfinite(log.q).all(1) & np.isfinite(log.qd).all(1)
+        starts = np.array([k for k in range(0, t - steps, steps) if ok[k:k + steps + 1].all()],
+                          dtype=np.int64)
+        if starts.size > MAX_WINDOWS:  # evenly spread: folds keep windows from all of the log
+            starts = starts[np.round(np.linspace(0, starts.size - 1, MAX_WINDOWS)).astype(int)]
+        return starts
+
+    def _noise_floor(self, raw: np.ndarray) -> np.ndarray:
+        """(2, J) noise floor of the baseline residual: std of within-window differences / √2.
+
+        The rollout error is smooth over a window; measurement noise is white, so the
+        sample-to-sample differences carry mostly the noise.
+        """
+        d = np.diff(raw.reshape(self._meas.shape), axis=1)  # (W, L-1, 2, J)
+        floor = d.std(axis=(0, 1)) / np.sqrt(2) if d.shape[1] else np.abs(raw).std()
+        floor[0] = np.maximum(floor[0], Q_FLOOR_MIN)
+        floor[1] = np.maximum(floor[1], QD_FLOOR_MIN)
+        return floor
+
+    def measured_of(self, joint: int) -> np.ndarray:
+        """Measured series of row kind ``joint`` (q of joint j, or q̇ for j >= J), in floors."""
+        j = self.log.q.shape[1]
+        kind, jj = divmod(int(joint), j)
+        return (self._meas[:, :, kind, jj] / self._floor[kind, jj]).ravel()
+
+    def residuals(self, candidates: Sequence[Values]) -> np.ndarray:
+        return (self._raw(candidates) / self._floor[None, None, None]).reshape(
+            len(candidates), -1)
+
+    def _raw(self, candidates: Sequence[Values]) -> np.ndarray:
+        """(B, W, L, 2, J) predicted minus measured, rad and rad/s."""
+        w, steps = self.starts.size, self.steps
+        out = np.zeros((len(candidates), w, steps, 2, self.log.q.shape[1]))
+        for key, idx, configs in self._grouped(candidates):
+            fields = [self._model_values(candidates[i]) for i in idx]
+            out[idx] = self._rollout(key, configs, fields)
+        return out - self._meas[None]
+
+    def _model_values(self, values: Values) -> dict[str, np.ndarray]:
+        """MjModel fields the candidate's model-side effects change (name -> new array)."""
+        mine = {n: v for n, v in values.items() if self.effects[n].apply_model is not None}
+        if not mine:
+            return {}
+        model = copy.copy(self.model)
+        for name, params in mine.items():
+            effect = self.effects[name]
+            effect.apply_model(model, effect.check(params), self._dof_ids)
+        return {f: getattr(model, f).copy() for f in _model_fields(model)
+                if not np.array_equal(getattr(model, f), getattr(self.model, f))}
+
+    def _rollout(self, key: ActuationConfig, configs: list[ActuationConfig],
+                 fields: list[dict[str, np.ndarray]]) -> np.ndarray:
+        """(C, W, L, 2, J) predicted q (as the encoder reads it, q + δ) and q̇."""
+        c, w, steps = len(configs), self.starts.size, self.steps
+        n, j = c * w, self.log.q.shape[1]
+        backend = CpuBackend(self.model, n, self.sim)  # env = candidate * W + window
+        pipe = ActuationPipeline(key, num_envs=n, joints=self.joints)
+        self._set_per_env(pipe, [cfg for cfg in configs for _ in range(w)])
+        changed = sorted({f for fv in fields for f in fv})
+        for f in changed:
+            per_env = backend.model_field(f)
+            for ci, fv in enumerate(fields):
+                if f in fv:
+                    per_env[ci * w:(ci + 1) * w] = torch.from_numpy(np.asarray(fv[f]))
+        if set(changed) & set(mujoco.MjModel._setconst_inputs):
+            backend.set_const()
+        robot = ActuatedRobot(backend, pipe)
+        # The true state is the measured one less the encoder's zero offset.
+        delta = (pipe.offsets.zero_offset if pipe.offsets.enabled
+                 else torch.zeros(n, j, dtype=torch.float64))
+        layout = backend.layout
+        backend.qpos[:, torch.from_numpy(layout.qpos_index(self.joints.names))] = (
+            self._q0.repeat(c, 1) - delta)
+        backend.qvel[:, torch.from_numpy(layout.dof_index(self.joints.names))] = (
+            self._qd0.repeat(c, 1))
+        starts = torch.from_numpy(self.starts).repeat(c)
+        if pipe.delay.active:  # the drives still act on the targets of the steps before
+            for lag in range(pipe.delay.params.steps, 0, -1):
+                pipe.set_targets(self._cmd[(starts - lag).clamp(min=0)])
+        pred = np.zeros((c * w, steps, 2, j))
+        for s in range(steps):
+            k = starts + s
+            if self._v is not None and pipe.battery.enabled:
+                pipe.battery.voltage.copy_(self._v[k])
+                pipe.battery.nu_prev.copy_(self._v[k] / key.battery.v_nom)
+            if self._thermal is not None:
+                pipe.thermal_model.state.copy_(self._thermal[k])
+            robot.control_step(self._cmd[k], refresh_outputs=False)
+            pred[:, s, 0] = (robot.q + delta).numpy()
+            pred[:, s, 1] = robot.qd.numpy()
+        return pred.reshape(c, w, steps, 2, j)
+
+
+def dynamics_model(log: RobotLog, robot, scene_xml: str | None = None
+                   ) -> tuple[mujoco.MjModel | None, str]:
+    """The fixed-base model the windows roll out in, or (None, why not).
+
+    ``scene_xml`` (``--scene``) replaces the log's ``/sparsetrav/scene``. Without a
+    scene that holds the robot, a log marked ``stand: true`` uses the project's
+    stand (:mod:`.stand`).
+    """
+    from sparsetrav.core.sysid.stand import build_stand_spec
+
+    stand = bool(log.config.get("stand", False))
+    xml = scene_xml or log.scene_xml
+    names = list(robot.joint_names)
+    spec = None
+    if xml:
+        try:
+            spec = mujoco.MjSpec.from_string(xml)
+            have = {j.name for j in spec.joints}
+        except Exception as err:  # noqa: BLE001 - mujoco raises plain ValueError/Exception
+            return None, (f"dynamics channel skipped: /sparsetrav/scene (or --scene) does not "
+                          f"compile ({str(err).splitlines()[0]}); pass a valid MJCF with --scene")
+        missing = [n for n in names if n not in have]
+        if missing:
+            spec = None
+            if not stand:
+                return None, (f"dynamics channel skipped: the scene lacks the robot's joints "
+                              f"({missing[:3]}...); pass the robot's scene with --scene, or "
+                              "mark a stand log with 'stand: true' in /sparsetrav/config")
+    if spec is None:
+        if not stand:
+            return None, ("dynamics channel skipped: no scene in the log "
+                          "(/sparsetrav/scene); pass one with --scene")
+        spec = build_stand_spec(robot)
+    free = [j for j in spec.joints if j.type == mujoco.mjtJoint.mjJNT_FREE]
+    if free and not stand:
+        return None, ("dynamics channel skipped: the robot's base floats in the scene (free "
+                      "joint) and the log holds no base pose or velocity, so windows cannot "
+                      "start from measured states; record on a stand (a scene without the "
+                      "free joint, or 'stand: true' in /sparsetrav/config)")
+    for joint in free:  # on a stand the base is welded where the scene puts it
+        spec.delete(joint)
+    for key in list(spec.keys):
+        spec.delete(key)  # keyframes carry the deleted free joints' qpos
+    model = spec.compile()
+    bad = [n for n in names if model.jnt_type[model.joint(n).id] != mujoco.mjtJoint.mjJNT_HINGE]
+    if bad:
+        return None, f"dynamics channel skipped: joints {bad} are not hinges in the scene"
+    return model, ""
