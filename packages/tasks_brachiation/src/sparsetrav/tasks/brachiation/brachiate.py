@@ -6,10 +6,15 @@ Start
     randomized (positions would unseat the hooks).
 Command
     A planar goal: the centre (x, y) of a bar drawn uniformly from bars
-    ``1 .. n-1`` at each reset; the trigger stays 0.
+    ``1 .. 1 + round(ℓ·(n − 3))`` at each reset (ℓ = the env's curriculum
+    level, n bars; so ``1 .. n-2`` from level 1); the trigger stays 0.
 Curriculum
     Bar spacing up and bar width down (:data:`BRACHIATION_LADDER`); success =
-    base within ``goal_radius`` of the goal at the episode's end.
+    base within ``goal_radius`` of the goal at the episode's end. The goal's
+    distance in bars also grows with the level (``goal_curriculum``; our
+    addition): at level 0 the goal is the next bar, one swing away. With
+    goals up to six bars away from the start no episode succeeded in 4 M steps
+    (2026-12-13), so the level never moved.
 
 Reward block (paper's table, "Task: brachiation"). The paper defers to AME-2's
 position-conditioned formulation; what we use:
@@ -54,6 +59,8 @@ class BrachiateConfig(LadderTaskConfig):
     """Goal reached: planar base-goal distance below this [m]."""
     goal_tracking_scale: float = 0.3
     """d² scale of the goal-tracking kernel [m²] (paper: 0.3)."""
+    goal_curriculum: bool = True
+    """Goal bars farther along the ladder as the curriculum level rises (False: any bar)."""
     stagnation_s: float = 3.0
     """Episode ends if no progress step is gained for this long away from the goal [s]."""
     goal_tracking: float = 10.0
@@ -83,10 +90,13 @@ class Brachiate(LadderTask):
         self.assign_variants(env, env_ids)
         self.write_hanging_start(env, env_ids)
         variants = self.ladder.variant[env_ids]
-        # A goal bar in 1 .. n-1 (the ladders have >= 2 bars in this task).
-        n_bars = self.ladder.num_bars[variants].clamp(min=2)
+        # A goal bar in 1 .. last (the ladders have >= 3 bars in this task).
+        n_bars = self.ladder.num_bars[variants].clamp(min=3)
+        last = n_bars - 2
+        if self.config.goal_curriculum:
+            last = 1 + torch.round(env.curriculum.levels[env_ids] * (n_bars - 3)).long()
         u = torch.rand(len(env_ids), generator=env.gen, dtype=torch.float64)
-        goal_bar = 1 + (u * (n_bars - 1)).long().clamp(max=n_bars - 2)
+        goal_bar = 1 + (u * last).long().clamp(max=last - 1)
         self.goal.reset(env_ids, self.ladder.centres[variants, goal_bar, :2])
         self.observe(env)
         self.begin(env, env_ids)
