@@ -235,3 +235,20 @@ def test_fall_costs_200_on_the_falling_step_only(make_env, task_cls, cfg_cls):
     env.backend.set_state(None, qpos, torch.zeros_like(env.backend.qvel))
     assert task.fall_event(env).tolist() == [1.0, 0.0]
     assert task.failures(env)["fell"].tolist() == [True, False]
+
+
+def test_jump_down_release_clearance_pulls_the_hooks_off_before_the_release(jump_down):
+    env, task = jump_down, jump_down.task
+    c, cfg = task.contacts, task.config
+    task.goal.trigger[:] = torch.tensor([True, False])
+    task.released[:] = False
+    c.hand_bar_dist = torch.tensor([[cfg.grasp_radius, cfg.grasp_radius + 0.075],
+                                    [1.0, 1.0]], dtype=torch.float64)
+    # env 0: one hook on the bar (0), one half way to saturation (0.5): mean 0.25.
+    # env 1: no trigger yet, nothing.
+    torch.testing.assert_close(task.release_clearance_reward(env),
+                               torch.tensor([0.25, 0.0], dtype=torch.float64))
+    c.hand_bar_dist = torch.full((2, 2), 5.0, dtype=torch.float64)
+    assert task.release_clearance_reward(env)[0].item() == 1.0  # saturates
+    task.released[:] = True
+    assert (task.release_clearance_reward(env) == 0).all()  # done once released

@@ -31,6 +31,12 @@ term (weight, per second × dt or per event): definition
 - out_of_bounds (−200, per event): 1 on the step the episode ends with the
   base outside the ladder corridor.
 
+- release_clearance (2, × dt; NOT in the paper's table): after the trigger and
+  until the release, mean over hooks of clip((d_hand − grasp_radius) /
+  ``release_clearance_m``, 0, 1), d_hand = hook cup to nearest bar axis: a
+  gradient toward unhooking. Passive hooks only come off a bar by a deliberate
+  lift; with landing paid only after the release, a run resumed from the
+  standing-hooked policy (see below) found no release in 190 iterations.
 - fall (−200, per event; NOT in the paper's table): 1 on the step the base drops
   below ``fall_height`` (as ducking's −200 and our jump-up/brachiate terms: a
   fall must cost more than the limit terms an episode would still pay).
@@ -77,6 +83,9 @@ class JumpDownConfig(LadderTaskConfig):
     heading: float = -2.0
     stable_landing: float = 100.0
     out_of_bounds_penalty: float = -200.0
+    release_clearance: float = 2.0
+    release_clearance_m: float = 0.15
+    """Hook-to-bar clearance [m] at which the release_clearance term saturates."""
 
     def __post_init__(self) -> None:
         super().__post_init__()
@@ -84,7 +93,8 @@ class JumpDownConfig(LadderTaskConfig):
         if not 0.0 <= lo <= hi:
             raise ValueError(f"JumpDownConfig.trigger_delay_s={self.trigger_delay_s!r}: need "
                              "0 <= low <= high [s]")
-        for f in ("landing_below_bar", "root_height_sigma", "near_ground"):
+        for f in ("landing_below_bar", "root_height_sigma", "near_ground",
+                  "release_clearance_m"):
             if not getattr(self, f) > 0:
                 raise ValueError(f"JumpDownConfig.{f}={getattr(self, f)!r}: must be > 0 [m]")
         if not -1.0 < self.upright_cos < 1.0:
@@ -152,6 +162,11 @@ class JumpDown(LadderTask):
         speed = torch.linalg.norm(env.body_lin_vel[:, env.ids.foot_bodies], dim=-1)
         return (speed * (self.foot_z(env) < self.config.near_ground)).sum(dim=1)
 
+    def release_clearance_reward(self, env) -> torch.Tensor:
+        gap = self.contacts.hand_bar_dist - self.config.grasp_radius
+        free = (gap / self.config.release_clearance_m).clamp(0.0, 1.0).mean(dim=1)
+        return free * (self.goal.trigger & ~self.released)
+
     def bar_contact_after_release_reward(self, env) -> torch.Tensor:
         return (self.contacts.hand_contact.sum(dim=1) * self.released).double()
 
@@ -182,6 +197,8 @@ class JumpDown(LadderTask):
             RewardTerm("bar_contact_after_release", self.bar_contact_after_release_reward,
                        c.bar_contact_after_release),
             RewardTerm("heading", self.heading_reward, c.heading),
+            RewardTerm("release_clearance", self.release_clearance_reward,
+                       c.release_clearance),
             RewardTerm("stable_landing", self.stable_landing_reward, c.stable_landing,
                        dt_scaled=False),
             RewardTerm("out_of_bounds", self.out_of_bounds_reward, c.out_of_bounds_penalty,
