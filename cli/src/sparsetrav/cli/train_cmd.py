@@ -34,6 +34,10 @@ def train(task: str, num_envs: int, iterations: int | None, seed: int, resume: p
 
     --resume RUN continues a killed or finished run from its latest checkpoint;
     with the state file saved beside it, bit-exactly as if never interrupted.
+
+    Multi-GPU: torchrun --nproc_per_node=N --no-python sparsetrav train TASK
+    --set env_overrides=[sim.backend=warp,sim.device=cuda:0] runs one rank per GPU
+    (cuda:LOCAL_RANK, seed + RANK, --num-envs per GPU); rank 0 writes the run.
     """
     from sparsetrav.core.learn.teacher import train_teacher
     from sparsetrav.core.learn.train_config import TrainConfig
@@ -50,6 +54,8 @@ def train(task: str, num_envs: int, iterations: int | None, seed: int, resume: p
         summary = train_teacher(cfg, runs, resume=resume, total_iterations=iterations)
     except (PluginError, ConfigError, ValueError, FileNotFoundError) as exc:
         raise click.ClickException(str(exc)) from exc
+    if summary.get("rank", 0) != 0:
+        return  # rank 0 reports the run
     last = summary["last"]
     click.echo(f"{task}: {summary['iterations']} iterations, {last.get('env_steps', 0)} env "
                f"steps, mean reward {last.get('mean_reward', float('nan')):.2f}, "

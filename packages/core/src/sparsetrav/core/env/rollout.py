@@ -1,6 +1,8 @@
-"""``sparsetrav env rollout``: run a task with zero or random actions and show what happens.
+"""``sparsetrav env rollout``: run a task with zero, random or a teacher's actions and show
+what happens.
 
-Writes ``rollout.json`` (per-term rewards, terminations, throughput),
+Writes ``rollout.json`` (per-term rewards, terminations, episodes and their success
+rate, throughput),
 ``rewards.png`` (each term's weighted value per step, mean over envs) and,
 with a video path, an MP4 of env 0.
 """
@@ -22,33 +24,46 @@ from sparsetrav.core.env.vec_env import SparsetravEnv
 @dataclass(frozen=True)
 class RolloutConfig:
     steps: int = 200
-    actions: str = "zero"  # "zero" or "random" (uniform in [-1, 1])
+    actions: str = "zero"  # "zero", "random" (uniform in [-1, 1]) or "policy"
     seed: int = 0
     video: pathlib.Path | None = None
 
     def __post_init__(self) -> None:
-        if self.actions not in ("zero", "random"):
-            raise ValueError(f"actions={self.actions!r}: choose 'zero' or 'random'")
+        if self.actions not in ("zero", "random", "policy"):
+            raise ValueError(f"actions={self.actions!r}: choose 'zero', 'random' or 'policy'")
         if self.steps < 1:
             raise ValueError(f"steps={self.steps}: need at least one step")
 
 
 def rollout(env: SparsetravEnv, cfg: RolloutConfig, out: pathlib.Path,
-            progress: bool = True) -> dict:
+            progress: bool = True, policy=None) -> dict:
+    """Step ``env`` for ``cfg.steps``; ``policy(obs) -> actions`` drives it when
+    ``cfg.actions == "policy"`` (e.g. a teacher from ``load_teacher``)."""
+    if (cfg.actions == "policy") != (policy is not None):
+        raise ValueError("rollout: pass a policy exactly when actions='policy'")
     out = pathlib.Path(out)
     out.mkdir(parents=True, exist_ok=True)
     gen = torch.Generator().manual_seed(cfg.seed)
     terms = np.zeros((cfg.steps, len(env.rewards.names)))
     qpos, times, phases = [], [], []
     terminations: dict[str, float] = {}
+    episodes, successes = 0, 0.0
+    obs = env.get_observations()
     start = time.perf_counter()
     for step in tqdm(range(cfg.steps), desc=f"rollout {env.task.name}", unit="step",
                      disable=not progress):
         if cfg.actions == "zero":
             actions = torch.zeros(env.num_envs, env.num_actions)
-        else:
+        elif cfg.actions == "random":
             actions = 2 * torch.rand(env.num_envs, env.num_actions, generator=gen) - 1
+        else:
+            with torch.inference_mode():
+                actions = policy(obs)
         obs, _reward, done, extras = env.step(actions)
+        ended = int(done.sum())
+        episodes += ended
+        if ended:
+            successes += float(extras["log"]["Episode/success"]) * ended
         terms[step] = env.rewards.step_terms.mean(dim=0).numpy()
         qpos.append(env.backend.qpos[0].numpy().copy())
         times.append(step * env.dt)
@@ -64,6 +79,8 @@ def rollout(env: SparsetravEnv, cfg: RolloutConfig, out: pathlib.Path,
         "reward_terms_mean_per_step": dict(zip(env.rewards.names, terms.mean(axis=0).tolist(),
                                                strict=True)),
         "terminations": terminations,
+        "episodes": episodes,
+        "success_rate": successes / episodes if episodes else None,
         "phases_env0": sorted(set(phases)),
         "curriculum_level_mean": float(env.curriculum.levels.mean()),
     }

@@ -152,7 +152,12 @@ class CurveRunner(OnPolicyRunner):
         exact = state_path.exists()
         if exact:
             state = torch.load(state_path, weights_only=False)
-            restore_env(self.env, state["env"])
+            try:
+                restore_env(self.env, state["env"])
+            except ValueError as err:
+                raise ValueError(f"{state_path}: {err}. To go on from the weights alone (not "
+                                 "bit-exact; e.g. after a reward change), delete this state "
+                                 "file and resume again") from None
             torch.set_rng_state(state["rng"]["torch"])
             np.random.set_state(state["rng"]["numpy"])
             random.setstate(state["rng"]["python"])
