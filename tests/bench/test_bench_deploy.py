@@ -33,19 +33,9 @@ SECONDS = float(os.environ.get("SPARSETRAV_BENCH_DEPLOY_S", "60"))
 
 @pytest.fixture(scope="module")
 def exported(tmp_path_factory):
-    from sparsetrav.core.env.factory import make_env
-    from sparsetrav.perception.export import export_student
-    from sparsetrav.perception.student import PerceptiveStudent, StudentConfig
+    from sparsetrav.perception.export import export_untrained_student
 
-    torch.manual_seed(0)
-    env = make_env("traverse", 1, ["task.terrain_variants=1", "task.terrain_levels=1",
-                                   "env.sim.nthread=1"])
-    cfg = StudentConfig()
-    student = PerceptiveStudent(cfg.obs.dummy_observations(8), cfg.obs_groups(), "student",
-                                cfg.obs.num_actions, **cfg.model_kwargs()).eval()
-    out = tmp_path_factory.mktemp("student")
-    export_student(student, env, out, torchscript=False)
-    return out
+    return export_untrained_student(tmp_path_factory.mktemp("student"), torchscript=False)
 
 
 def _percentiles(seconds: np.ndarray) -> dict:

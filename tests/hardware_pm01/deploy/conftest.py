@@ -8,7 +8,6 @@ import time
 
 import numpy as np
 import pytest
-import torch
 
 from sparsetrav.core.policy import load_policy
 from sparsetrav.hardware.pm01.deploy.messages import RobotMode
@@ -22,19 +21,9 @@ from sparsetrav.hardware.pm01.deploy.transport import SimTransport
 @pytest.fixture(scope="session")
 def exported(tmp_path_factory):
     """Folder of an untrained student (ONNX + TorchScript + metadata) of the traverse task."""
-    from sparsetrav.core.env.factory import make_env
-    from sparsetrav.perception.export import export_student
-    from sparsetrav.perception.student import PerceptiveStudent, StudentConfig
+    from sparsetrav.perception.export import export_untrained_student
 
-    torch.manual_seed(0)
-    env = make_env("traverse", 1, ["task.terrain_variants=1", "task.terrain_levels=1",
-                                   "env.sim.nthread=1"])
-    cfg = StudentConfig()
-    student = PerceptiveStudent(cfg.obs.dummy_observations(8), cfg.obs_groups(), "student",
-                                cfg.obs.num_actions, **cfg.model_kwargs()).eval()
-    out = tmp_path_factory.mktemp("student")
-    export_student(student, env, out)
-    return out
+    return export_untrained_student(tmp_path_factory.mktemp("student"))
 
 
 @pytest.fixture(scope="session")

@@ -8,6 +8,7 @@ from sparsetrav.perception.export.student import (
     check_student,
     export_student,
 )
+from sparsetrav.perception.export.untrained import export_untrained_student
 
 __all__ = ["ONNX_FILE", "ONNX_OPSET", "TORCHSCRIPT_FILE", "check_student", "export_student",
-           "load_policy"]
+           "export_untrained_student", "load_policy"]

@@ -21,6 +21,8 @@ from typing import Any
 
 import numpy as np
 
+from sparsetrav.core.logs.messages import pointcloud_xyz
+
 CLOUD_TYPE = "sensor_msgs/msg/PointCloud2"
 DEFAULT_FRAME_ID = "e1r"
 _FLOAT32, _FLOAT64 = 7, 8  # sensor_msgs/PointField datatypes
@@ -68,30 +70,8 @@ def pointcloud2_to_frame(msg: Any, range_gate: tuple[float, float] | None = None
     ``range_gate`` (low, high) [m] also marks returns outside it invalid (a real
     log holds the driver's whole window, not the policy's gate).
     """
-    by_name = {f.name: f for f in msg.fields}
-    missing = [n for n in "xyz" if n not in by_name]
-    if missing:
-        raise ValueError(f"PointCloud2 has fields {sorted(by_name)}; need x, y, z "
-                         f"(missing {missing})")
-    order = ">" if msg.is_bigendian else "<"
-    columns = {}
-    for name in "xyz":
-        f = by_name[name]
-        if f.datatype not in (_FLOAT32, _FLOAT64):
-            raise ValueError(f"PointCloud2 field {name!r} has datatype {f.datatype}; only "
-                             "float32 (7) and float64 (8) coordinates are read")
-        columns[name] = (order + ("f4" if f.datatype == _FLOAT32 else "f8"), f.offset)
-    height, width = int(msg.height), int(msg.width)
-    raw = np.asarray(msg.data, dtype=np.uint8)
-    needed = height * int(msg.row_step)
-    if raw.size < needed or int(msg.row_step) < width * int(msg.point_step):
-        raise ValueError(f"PointCloud2 data holds {raw.size} bytes; height {height} x row_step "
-                         f"{msg.row_step} (point_step {msg.point_step}, width {width}) needs "
-                         f"{needed}")
-    rows = raw[:needed].reshape(height, int(msg.row_step))[:, :width * int(msg.point_step)]
-    points = np.ascontiguousarray(rows).reshape(height, width, int(msg.point_step))
-    xyz = np.stack([points[..., off:off + np.dtype(dt).itemsize].copy().view(dt)[..., 0]
-                    for dt, off in (columns[n] for n in "xyz")], axis=-1).astype(np.float32)
+    # Field lookup, endianness and size checks are the log reader's (one decoder).
+    xyz = pointcloud_xyz(msg)
     rng = np.linalg.norm(xyz, axis=-1)
     frame = np.concatenate([xyz, rng[..., None]], axis=-1).astype(np.float32)
     invalid = ~np.isfinite(xyz).all(axis=-1)
