@@ -3,6 +3,9 @@
 The curve (one row per iteration: steps, reward, episode length, curriculum
 level, success, throughput) is kept in memory and written to ``curve.csv`` in
 the run folder after every iteration, so a killed run keeps its curve.
+``terms.csv`` beside it holds, per iteration, what explains the curve: each
+reward term's mean per-second episode value, each termination's share of the
+finished episodes, the policy's mean action std and the learning rate.
 
 Beside the latest ``model_<it>.pt`` the runner keeps ``state_<it>.pt``: the env's
 exact snapshot (:mod:`sparsetrav.core.env.snapshot`), the global random
@@ -44,6 +47,22 @@ class CurveLogger(Logger):
                  **kwargs) -> None:
         super().__init__(*args, **kwargs)
         self.curve_path, self.bar, self.rows = curve_path, bar, list(previous)
+        self.terms_path = curve_path.with_name("terms.csv")
+        self.term_rows = [r for r in read_curve(self.terms_path)
+                          if r["iteration"] <= (self.rows[-1]["iteration"] if self.rows else -1)]
+
+    def _term_row(self, it: int, kwargs: dict) -> dict:
+        keys = dict.fromkeys(k for e in self.ep_extras for k in e
+                             if k.startswith(("Episode_Reward/", "Episode_Termination/")))
+        row = {"iteration": it}
+        row.update({k.replace("Episode_", "").lower(): _extra_mean(self.ep_extras, k)
+                    for k in keys})
+        std = kwargs.get("action_std")
+        if std is not None:
+            row["action_std"] = float(torch.as_tensor(std).detach().float().mean())
+        if kwargs.get("learning_rate") is not None:
+            row["learning_rate"] = float(kwargs["learning_rate"])
+        return row
 
     def log(self, it: int, start_it: int, total_it: int, collect_time: float, learn_time: float,
             **kwargs) -> None:
@@ -61,6 +80,7 @@ class CurveLogger(Logger):
             "env_steps_per_s": steps / max(collect_time + learn_time, 1e-9),
         }
         self.rows.append(row)
+        self.term_rows.append(self._term_row(it, kwargs))
         with contextlib.redirect_stdout(io.StringIO()):  # keep TensorBoard, drop the dump
             super().log(it=it, start_it=start_it, total_it=total_it, collect_time=collect_time,
                         learn_time=learn_time, **kwargs)
@@ -69,6 +89,7 @@ class CurveLogger(Logger):
                              level=f"{row['curriculum_level']:.2f}",
                              sps=f"{row['env_steps_per_s']:.0f}")
         write_curve(self.curve_path, self.rows)
+        write_curve(self.terms_path, self.term_rows, fields=None)
 
 
 def write_curve(path: pathlib.Path, rows: list[dict],
@@ -88,7 +109,8 @@ def read_curve(path: pathlib.Path) -> list[dict]:
     if not path.exists():
         return []
     with path.open() as fh:
-        return [{k: (int(v) if k in ("iteration", "env_steps") else float(v))
+        return [{k: (int(v) if k in ("iteration", "env_steps") else
+                     float(v) if v != "" else float("nan"))
                  for k, v in row.items()} for row in csv.DictReader(fh)]
 
 
@@ -146,6 +168,7 @@ class CurveRunner(OnPolicyRunner):
         it = self.current_learning_iteration
         # Rows after the checkpoint were logged by iterations that will run again.
         self.logger.rows[:] = [r for r in self.logger.rows if r["iteration"] <= it]
+        self.logger.term_rows[:] = [r for r in self.logger.term_rows if r["iteration"] <= it]
         self.bar.reset(total=self.bar.total)
         self.bar.update(len(self.logger.rows))
         state_path = resume_state_path(checkpoint)

@@ -1,4 +1,5 @@
-"""The learning curve as a picture: reward, episode length, curriculum level, throughput."""
+"""The learning curve as pictures: reward, episode length, curriculum level, throughput
+(``curve.png``); reward terms, terminations and action noise (``terms.png``)."""
 
 from __future__ import annotations
 
@@ -22,6 +23,40 @@ def plot_curve(rows: list[dict], path: pathlib.Path, title: str) -> pathlib.Path
         ax.grid(alpha=0.3)
     for ax in axes[1]:
         ax.set_xlabel("env steps [M]")
+    fig.suptitle(title)
+    fig.tight_layout()
+    path = pathlib.Path(path)
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return path
+
+
+def plot_terms(rows: list[dict], path: pathlib.Path, title: str) -> pathlib.Path | None:
+    """``terms.csv`` rows as three panels; None when there are no rows."""
+    if not rows:
+        return None
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    its = [r["iteration"] for r in rows]
+    keys = list(dict.fromkeys(k for r in rows for k in r))
+    fig, axes = plt.subplots(3, 1, figsize=(10, 10), sharex=True)
+    panels = ((axes[0], "reward/", "episode reward per second, by term"),
+              (axes[1], "termination/", "share of finished episodes"))
+    for ax, prefix, label in panels:
+        for key in (k for k in keys if k.startswith(prefix)):
+            ax.plot(its, [r.get(key, float("nan")) for r in rows], lw=1,
+                    label=key.removeprefix(prefix))
+        ax.set_ylabel(label)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7, ncol=4)
+    axes[0].set_yscale("symlog", linthresh=1.0)  # falls (-200) and small limit terms
+    axes[2].plot(its, [r.get("action_std", float("nan")) for r in rows])
+    axes[2].set_ylabel("mean action std (policy noise)")
+    axes[2].set_xlabel("iteration")
+    axes[2].grid(alpha=0.3)
     fig.suptitle(title)
     fig.tight_layout()
     path = pathlib.Path(path)
