@@ -68,6 +68,10 @@ def test_override_converts_types():
     assert cfg.lidar.noise.edge_probs == (0.1, 0.3)
     assert cfg.enabled is False and cfg.lidar.crop == "full" and cfg.resume is None
     assert Experiment().lidar.rate_hz == 10.0  # the default object is untouched
+    # YAML 1.1 reads 3e-4 (no dot) as a string; a float field takes it as the number.
+    cfg = apply_overrides(Experiment(), ["lidar.rate_hz=3e-4",
+                                         "lidar.noise.edge_probs=[1e-2, 2E-1]"])
+    assert cfg.lidar.rate_hz == 3e-4 and cfg.lidar.noise.edge_probs == (0.01, 0.2)
 
 
 @pytest.mark.parametrize(("override", "key", "expected", "suggestion"), [

@@ -175,6 +175,12 @@ def coerce(tp: Any, value: Any, key: str) -> Any:
     if tp is float:
         if isinstance(value, (int, float)) and not isinstance(value, bool):
             return float(value)
+        if isinstance(value, str):
+            # YAML 1.1 reads "3e-4" (no dot) as a string; it is a float to any reader.
+            try:
+                return float(value)
+            except ValueError:
+                pass
         raise ConfigError(key, f"got {value!r}", expected="float")
     if tp is str:
         if isinstance(value, str):
