@@ -40,3 +40,35 @@ def test_terms_hold_every_reward_term_and_termination(run):
     assert rows[0]["action_std"] == pytest.approx(1.0, abs=0.05)  # init_std, 3 updates in
     png = plot_terms(rows, pathlib.Path(run["run_dir"]) / "terms.png", "jump_down")
     assert png.stat().st_size > 10_000
+
+
+def test_resume_takes_the_learning_rate_of_the_config_under_a_fixed_schedule(tmp_path):
+    import pathlib
+
+    import torch
+
+    from sparsetrav.core.config import load_yaml, save_yaml
+
+    cfg = TrainConfig(task="jump_down", num_envs=4, iterations=2, num_steps_per_env=12,
+                      task_overrides=("lidar=false", "terrain_variants=2",
+                                      "episode_length_s=0.2"))
+    cfg = type(cfg)(**{**cfg.__dict__, "ppo": type(cfg.ppo)(**{**cfg.ppo.__dict__,
+                                                              "schedule": "fixed",
+                                                              "learning_rate": 1e-3})})
+    run = pathlib.Path(train_teacher(cfg, tmp_path, progress=False)["run_dir"])
+    # The saved optimizer carries another rate (as an adaptive phase would leave it) and
+    # the user lowers the configured one before resuming.
+    ck = run / "model_1.pt"
+    saved = torch.load(ck, weights_only=False)
+    for group in saved["optimizer_state_dict"]["param_groups"]:
+        group["lr"] = 1e-5
+    torch.save(saved, ck)
+    edited = load_yaml(TrainConfig, run / "config.yaml")
+    edited = type(edited)(**{**edited.__dict__, "ppo": type(edited.ppo)(
+        **{**edited.ppo.__dict__, "learning_rate": 3e-4})})
+    save_yaml(edited, run / "config.yaml")
+    train_teacher(edited, resume=run, progress=False, total_iterations=3)
+    rows = read_curve(run / "terms.csv")
+    assert [r["iteration"] for r in rows] == [0, 1, 2]
+    assert rows[0]["learning_rate"] == pytest.approx(1e-3)
+    assert rows[2]["learning_rate"] == pytest.approx(3e-4)

@@ -145,6 +145,7 @@ class CurveRunner(OnPolicyRunner):
             "rng": {"torch": torch.get_rng_state(), "numpy": np.random.get_state(),
                     "python": random.getstate()},
             "episodes": {k: getattr(self.logger, k) for k in EPISODE_STATS},
+            "learning_rate": self.alg.learning_rate,
         }
         target = resume_state_path(pathlib.Path(path))
         tmp = target.with_suffix(".tmp")
@@ -164,6 +165,7 @@ class CurveRunner(OnPolicyRunner):
         copied alone, e.g. the committed ones) training continues from the
         weights and optimizer with freshly reset envs.
         """
+        configured_lr = self.alg.learning_rate
         self.load(str(checkpoint))
         it = self.current_learning_iteration
         # Rows after the checkpoint were logged by iterations that will run again.
@@ -186,6 +188,15 @@ class CurveRunner(OnPolicyRunner):
             random.setstate(state["rng"]["python"])
             for key, value in state["episodes"].items():
                 setattr(self.logger, key, value)
+        # The optimizer's saved param groups carry the learning rate of the moment it was
+        # saved; rsl-rl never resets it under a fixed schedule, so a resumed run would keep
+        # it whatever its config says. The adaptive schedule's own value resumes exactly;
+        # otherwise the run's config decides.
+        adaptive = self.alg.schedule == "adaptive"
+        lr = state.get("learning_rate", configured_lr) if exact and adaptive else configured_lr
+        self.alg.learning_rate = lr
+        for group in self.alg.optimizer.param_groups:
+            group["lr"] = lr
         # The checkpoint holds the last finished iteration; continue after it.
         self.current_learning_iteration = it + 1
         return exact
