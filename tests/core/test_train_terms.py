@@ -37,7 +37,8 @@ def test_terms_hold_every_reward_term_and_termination(run):
     assert rows[0]["termination/time_out"] + rows[0]["termination/fell"] \
         + rows[0]["termination/out_of_bounds"] + rows[0]["termination/diverged"] \
         == pytest.approx(1.0)
-    assert rows[0]["action_std"] == pytest.approx(1.0, abs=0.05)  # init_std, 3 updates in
+    init_std = TrainConfig().policy.init_std
+    assert rows[0]["action_std"] == pytest.approx(init_std, abs=0.05)  # 1 update in
     png = plot_terms(rows, pathlib.Path(run["run_dir"]) / "terms.png", "jump_down")
     assert png.stat().st_size > 10_000
 

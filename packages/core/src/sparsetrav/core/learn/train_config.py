@@ -7,17 +7,29 @@ from dataclasses import dataclass, field
 
 @dataclass(frozen=True)
 class PPOConfig:
-    learning_rate: float = 1e-3
+    """rsl-rl PPO settings.
+
+    A fixed learning rate by default. Under rsl-rl's adaptive schedule (1e-3,
+    desired KL 0.01) every teacher run of 2026-12-13 ended nearly every
+    iteration at the schedule's floor, 1e-5, for 700–800 iterations: no
+    learning. Measured on the 4.4 M-step ducking checkpoint, one update (5
+    epochs × 4 mini-batches, 256 envs × 24 steps) moves the policy by a KL of
+    0.003 at 1e-5, 0.010 at 1e-4 and 0.025 at 3e-4 (over the whole update; the
+    adaptive rule reacts to each mini-batch's KL). ``schedule=adaptive`` is
+    still available, e.g. for larger batches.
+    """
+
+    learning_rate: float = 3e-4
     num_learning_epochs: int = 5
     num_mini_batches: int = 4
     clip_param: float = 0.2
     gamma: float = 0.99
     lam: float = 0.95
-    entropy_coef: float = 0.005
+    entropy_coef: float = 0.002
     value_loss_coef: float = 1.0
     max_grad_norm: float = 1.0
     desired_kl: float = 0.01
-    schedule: str = "adaptive"
+    schedule: str = "fixed"
 
 
 @dataclass(frozen=True)
@@ -26,7 +38,9 @@ class PolicyConfig:
     actor_hidden: tuple[int, ...] = (256, 128, 128)
     critic_hidden: tuple[int, ...] = (256, 128, 128)
     activation: str = "elu"
-    init_std: float = 1.0
+    # 1.0 x action scale 0.25 rad on 23 joints never came down in 800 iterations and
+    # topples the standing robot; 0.5 keeps exploring (2026-12-13 runs).
+    init_std: float = 0.5
     obs_normalization: bool = True
     # Teachers are privileged: no lidar; the student gets it at distillation.
     obs_groups: tuple[str, ...] = ("proprio", "command", "privileged")
