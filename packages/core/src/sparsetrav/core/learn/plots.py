@@ -23,12 +23,7 @@ def plot_curve(rows: list[dict], path: pathlib.Path, title: str) -> pathlib.Path
         ax.grid(alpha=0.3)
     for ax in axes[1]:
         ax.set_xlabel("env steps [M]")
-    fig.suptitle(title)
-    fig.tight_layout()
-    path = pathlib.Path(path)
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
-    return path
+    return _save(fig, title, path)
 
 
 def plot_terms(rows: list[dict], path: pathlib.Path, title: str) -> pathlib.Path | None:
@@ -57,6 +52,12 @@ def plot_terms(rows: list[dict], path: pathlib.Path, title: str) -> pathlib.Path
     axes[2].set_ylabel("mean action std (policy noise)")
     axes[2].set_xlabel("iteration")
     axes[2].grid(alpha=0.3)
+    return _save(fig, title, path)
+
+
+def _save(fig, title: str, path: pathlib.Path) -> pathlib.Path:
+    import matplotlib.pyplot as plt
+
     fig.suptitle(title)
     fig.tight_layout()
     path = pathlib.Path(path)

@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 
 import torch
 
-from sparsetrav.core.env import Task, TaskConfig
+from sparsetrav.core.env import RewardTerm, Task, TaskConfig
 from sparsetrav.core.env.proprio import quat_rotate_inverse
 from sparsetrav.core.env.randomization import perturb_initial_state
 from sparsetrav.tasks.brachiation.commands import GoalCommand
@@ -35,6 +35,12 @@ from sparsetrav.tasks.brachiation.hang_start import (
 from sparsetrav.tasks.brachiation.ladder_scene import LadderScene
 from sparsetrav.tasks.brachiation.terrain.ladder import LadderConfig
 
+
+def progress_terms(weight: float, **terms) -> list[RewardTerm]:
+    """Closest-approach progress terms (name=fn), per event and forfeited by an episode
+    that fails (see :class:`~sparsetrav.core.env.rewards.RewardManager`)."""
+    return [RewardTerm(name, fn, weight, dt_scaled=False, forfeit_on_failure=True)
+            for name, fn in terms.items()]
 
 @dataclass(frozen=True)
 class LadderTaskConfig(TaskConfig):

@@ -46,7 +46,7 @@ from dataclasses import dataclass, field
 import torch
 
 from sparsetrav.core.env import RewardTerm
-from sparsetrav.tasks.brachiation.base import LadderTask, LadderTaskConfig
+from sparsetrav.tasks.brachiation.base import LadderTask, LadderTaskConfig, progress_terms
 from sparsetrav.tasks.brachiation.progress import ClosestApproach
 from sparsetrav.tasks.brachiation.terrain.ladder import BRACHIATION_LADDER, LadderConfig
 
@@ -148,12 +148,9 @@ class Brachiate(LadderTask):
         c = self.config
         return [
             RewardTerm("goal_tracking", self.goal_tracking, c.goal_tracking),
-            RewardTerm("progress_base", self.progress_base, c.progress, dt_scaled=False,
-                       forfeit_on_failure=True),
-            RewardTerm("progress_hand_l", self.progress_hand_l, c.progress, dt_scaled=False,
-                       forfeit_on_failure=True),
-            RewardTerm("progress_hand_r", self.progress_hand_r, c.progress, dt_scaled=False,
-                       forfeit_on_failure=True),
+            *progress_terms(c.progress, progress_base=self.progress_base,
+                            progress_hand_l=self.progress_hand_l,
+                            progress_hand_r=self.progress_hand_r),
             RewardTerm("stagnation", self.stagnation, c.stagnation, dt_scaled=False),
             RewardTerm("fall", self.fall, c.fall, dt_scaled=False),
         ]

@@ -55,7 +55,7 @@ import torch
 
 from sparsetrav.core.env import RewardTerm
 from sparsetrav.core.env.randomization import perturb_initial_state
-from sparsetrav.tasks.brachiation.base import LadderTask, LadderTaskConfig
+from sparsetrav.tasks.brachiation.base import LadderTask, LadderTaskConfig, progress_terms
 from sparsetrav.tasks.brachiation.geometry import closest_on_bars
 from sparsetrav.tasks.brachiation.hang_start import NominalPoseConfig
 from sparsetrav.tasks.brachiation.progress import ClosestApproach
@@ -184,12 +184,9 @@ class JumpUp(LadderTask):
         return [
             RewardTerm("hand_tracking", self.hand_tracking, c.hand_tracking),
             RewardTerm("torso_tracking", self.torso_tracking, c.torso_tracking),
-            RewardTerm("progress_hand_l", self.progress_hand_l, c.progress, dt_scaled=False,
-                       forfeit_on_failure=True),
-            RewardTerm("progress_hand_r", self.progress_hand_r, c.progress, dt_scaled=False,
-                       forfeit_on_failure=True),
-            RewardTerm("progress_torso", self.progress_torso, c.progress, dt_scaled=False,
-                       forfeit_on_failure=True),
+            *progress_terms(c.progress, progress_hand_l=self.progress_hand_l,
+                            progress_hand_r=self.progress_hand_r,
+                            progress_torso=self.progress_torso),
             RewardTerm("contact_at_bar", self.contact_at_bar, c.contact_at_bar),
             RewardTerm("grasp_load", self.grasp_load, c.grasp_load),
             RewardTerm("hold_bonus", self.hold_bonus, c.hold_bonus),
