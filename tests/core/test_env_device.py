@@ -19,6 +19,7 @@ from tensordict import TensorDict
 from sparsetrav.core.env import EnvConfig, SparsetravEnv
 from sparsetrav.core.env.snapshot import snapshot_env
 from sparsetrav.core.plugins import get_registry
+from sparsetrav.core.sim import SimConfig
 from sparsetrav.core.sim.device import device_scope
 
 CPU = torch.device("cpu")
@@ -55,16 +56,22 @@ def _record_default_device(task, seen: dict) -> None:
 
 # ducking (height map, overhead bars) and brachiate (hanging starts settled at
 # setup, ladder contacts); the other ladder tasks share brachiate's machinery
-# and the warp parity test runs all five.
-@pytest.mark.parametrize("task_name", ["ducking", "brachiate"])
-def test_every_env_tensor_lives_on_env_device(task_name):
+# and the warp parity test runs all five. The warp case (opt-in, `-m warp`) checks
+# the backend's own buffers and mirrors too.
+@pytest.mark.parametrize(("task_name", "backend"), [
+    ("ducking", "cpu"), ("brachiate", "cpu"),
+    pytest.param("ducking", "warp", marks=pytest.mark.warp)])
+def test_every_env_tensor_lives_on_env_device(task_name, backend):
+    if backend == "warp":
+        pytest.importorskip("mujoco_warp", reason="the warp backend is optional")
     spec = get_registry().get("task", task_name)
     # Episodes of 3 control steps: the 4-step rollout goes through an auto-reset.
     task = spec.factory(spec.config(terrain_variants=2, episode_length_s=0.06))
     seen: dict[str, set] = {}
     _record_default_device(task, seen)
+    sim = SimConfig(backend=backend)
     with torch.device("meta"):
-        env = SparsetravEnv(task, EnvConfig(num_envs=2, seed=1))
+        env = SparsetravEnv(task, EnvConfig(num_envs=2, seed=1, sim=sim))
         assert env.device == CPU
         outputs = []
         for _ in range(4):

@@ -39,7 +39,8 @@ def test_terms_hold_every_reward_term_and_termination(run):
         == pytest.approx(1.0)
     init_std = TrainConfig().policy.init_std
     assert rows[0]["action_std"] == pytest.approx(init_std, abs=0.05)  # 1 update in
-    png = plot_terms(rows, pathlib.Path(run["run_dir"]) / "terms.png", "jump_down")
+    assert run["terms_png"] == str(pathlib.Path(run["run_dir"]) / "terms.png")
+    png = plot_terms(rows, pathlib.Path(run["run_dir"]) / "terms_again.png", "jump_down")
     assert png.stat().st_size > 10_000
 
 

@@ -1,8 +1,8 @@
 """The MuJoCo Warp backend on warp's CPU device against the CPU backend.
 
 Marked ``warp`` and left out of the default run: the first use compiles
-mujoco_warp's kernels (65 CPU-seconds cold, 2.4 s from a warm cache; the file
-then takes ~2 min on a loaded 2-core machine; see docs/warp_backend.md).
+mujoco_warp's kernels (~65 CPU-seconds cold, 2.4 s from a warm cache; see
+docs/warp_backend.md for what the whole file costs).
 Run with ``pytest -m warp tests/core/test_warp_backend.py``.
 """
 
@@ -14,6 +14,7 @@ import torch
 pytest.importorskip("mujoco_warp", reason="mujoco-warp is not installed "
                     "(pip install 'sparsetrav-core[warp]'); the warp backend is optional")
 
+from sparsetrav.core.config import apply_overrides
 from sparsetrav.core.env import DomainRandomizationConfig, EnvConfig
 from sparsetrav.core.env.factory import make_env
 from sparsetrav.core.plugins import get_registry
@@ -23,12 +24,34 @@ from sparsetrav.core.sim.warp_backend import WarpBackend
 pytestmark = pytest.mark.warp
 
 STEPS = 100
-# float32 (warp) vs float64 (CPU) physics: measured max |Δqpos| over 100 control
-# steps of ducking (2 envs, seed 3, DR on) is 2.3e-5; the bound leaves a 40x margin
-# for other seeds while still failing on a wrong integrator, solver setting,
-# per-world field or reset.
-QPOS_TOL = 1e-3  # [m or rad]
-REWARD_RTOL = 5e-2
+# Per task: control steps between re-syncs of the warp state to the CPU state, and
+# the bound on max |qpos_cpu - qpos_warp| [m or rad] within a window (2 envs, seed 3,
+# DR on, actions 0.2·N(0, 1)). Ducking runs free (one window): float32 vs float64
+# only, measured 3.7e-6 over 100 steps. The ladder tasks cannot: mujoco_warp's
+# contact manifolds differ from MuJoCo's for box-box (2 contacts where MuJoCo makes
+# 4: feet and hooks against the ladder's post boxes) and cylinder-box edges (an
+# extra contact with another normal: hooks on bars), a per-step gap of ~4e-4 while
+# hanging that the dynamics amplify (free-running, jump_up and jump_down end an
+# episode on one backend only). Re-synced every 10 steps, measured 1.25e-2
+# brachiate, 7.4e-3 jump_down and, for the tasks that start beside the posts,
+# 7.2e-2 jump_up and 5.2e-2 traverse (seed-sensitive: another seed gave 0.28, and
+# traverse episodes that end on one backend only). A misplaced terrain, start or
+# reset ends episodes differently, changes the variants drawn or the lidar frames.
+PARITY = {"ducking": (STEPS, 1e-3), "brachiate": (10, 0.1), "jump_down": (10, 0.1),
+          "jump_up": (10, 0.5), "traverse": (10, 0.5)}
+# Ladder tasks: four variants on one curriculum level, so the two envs draw different
+# ones (2 and 0, or 0 and 3) and per-world terrain is part of the comparison. Ducking
+# keeps two (its per-world terrain is checked by the ray test): with four, env 1 of
+# seed 3 starts with its feet 2 cm inside each other, a box-box contact (see above).
+TERRAIN = {task: ("task.terrain_variants=4", "task.terrain_levels=1") for task in PARITY}
+TERRAIN["ducking"] = ("task.terrain_variants=2",)
+REWARD_RTOL, REWARD_ATOL = 0.05, 0.5  # episode-sum per env over the 100 steps (<= 2.5%)
+# E1R frames (range channel; a pixel differs when its validity or range (> 1 cm)
+# does): cast at the same state they are identical (measured 0 pixels in every task;
+# allowed: rays grazing an edge). The frames in the observations follow the
+# re-synced trajectories: measured mean over steps <= 0.9%, worst frame 9% (seed 4).
+SAME_STATE_PIXELS = 0.005
+TRAJECTORY_PIXELS = 0.03  # mean over the 100 steps
 RAY_TOL = 1e-4  # [m], float32 ray casting against float64 (measured 2.6e-5)
 
 
@@ -39,27 +62,57 @@ def _pair(task: str, num_envs: int, *extra: str):
     return cpu, warp
 
 
-def test_parity_with_cpu_backend_over_100_control_steps():
-    cpu, warp = _pair("ducking", 2)
+def _lidar(env):
+    """A second E1R on the env's backend, configured as the task's (to cast on demand)."""
+    spec = get_registry().get("sensor", env.task.config.lidar_sensor)
+    config = apply_overrides(spec.default_config(), env.task.config.lidar_overrides)
+    return spec.build(config)(env.backend)
+
+
+def _differing_pixels(frame_a: torch.Tensor, frame_b: torch.Tensor) -> float:
+    ra, rb = frame_a[..., 3], frame_b[..., 3]
+    bad = ((ra >= 0) != (rb >= 0)) | ((ra - rb).abs() > 0.01)
+    return bad.double().mean().item()
+
+
+@pytest.mark.parametrize("task", list(PARITY))
+def test_task_parity_with_cpu_backend_over_100_control_steps(task):
+    window, qpos_tol = PARITY[task]
+    # e1r-clean: the training noise model draws per hit, so one grazing ray would
+    # desynchronise the shared generator (and every later draw) between backends.
+    cpu, warp = _pair(task, 2, *TERRAIN[task], "task.lidar_sensor=e1r-clean")
     assert isinstance(warp.backend, WarpBackend) and isinstance(cpu.backend, CpuBackend)
     # Same randomization draws went into both backends' per-env fields.
     for name in ("body_mass", "geom_friction", "geom_pos"):
         torch.testing.assert_close(warp.backend.model_field(name).double(),
                                    cpu.backend.model_field(name).double(), rtol=1e-6, atol=1e-6)
+    lidar_cpu, lidar_warp = _lidar(cpu), _lidar(warp)
     gen = torch.Generator().manual_seed(0)
-    worst, rew_cpu, rew_warp = 0.0, [], []
-    for _ in range(STEPS):
+    worst, same_state, along = 0.0, 0.0, []
+    sum_cpu, sum_warp = torch.zeros(2), torch.zeros(2)
+    for k in range(STEPS):
+        if k % window == 0:
+            if k:
+                warp.backend.set_state(None, cpu.backend.qpos, cpu.backend.qvel)
+            lidar_cpu.reset(capture=True)
+            lidar_warp.reset(capture=True)
+            same_state = max(same_state, _differing_pixels(lidar_cpu.update().data,
+                                                           lidar_warp.update().data))
         actions = 0.2 * torch.randn(2, cpu.num_actions, generator=gen)
-        _, r_c, done_c, _ = cpu.step(actions)
-        _, r_w, done_w, _ = warp.step(actions)
-        assert torch.equal(done_c, done_w), "an episode ended on one backend only"
+        obs_c, r_c, done_c, _ = cpu.step(actions)
+        obs_w, r_w, done_w, _ = warp.step(actions)
+        assert torch.equal(done_c, done_w), f"step {k}: an episode ended on one backend only"
         worst = max(worst, (cpu.backend.qpos - warp.backend.qpos.double()).abs().max().item())
-        rew_cpu.append(r_c.double())
-        rew_warp.append(r_w.double())
-    print(f"max |qpos_cpu - qpos_warp| over {STEPS} steps: {worst:.2e}")
-    assert worst < QPOS_TOL
-    torch.testing.assert_close(torch.stack(rew_warp), torch.stack(rew_cpu),
-                               rtol=REWARD_RTOL, atol=REWARD_RTOL)
+        along.append(_differing_pixels(obs_c["lidar"], obs_w["lidar"]))
+        sum_cpu += r_c
+        sum_warp += r_w
+    print(f"{task}: max |dqpos| {worst:.2e} (windows of {window}), rewards {sum_cpu.tolist()} "
+          f"vs {sum_warp.tolist()}, differing lidar pixels {same_state:.4f} same state, "
+          f"{sum(along) / STEPS:.4f} mean along the run (worst frame {max(along):.4f})")
+    assert worst < qpos_tol
+    torch.testing.assert_close(sum_warp, sum_cpu, rtol=REWARD_RTOL, atol=REWARD_ATOL)
+    assert same_state <= SAME_STATE_PIXELS
+    assert sum(along) / STEPS <= TRAJECTORY_PIXELS
 
 
 def test_rays_match_cpu_backend_with_per_env_groups():
@@ -128,6 +181,21 @@ def test_state_dict_resumes_bit_exactly():
         b.ctrl[:] = ctrl[k]
         b.step(4)
         assert torch.equal(b.qpos, traj[k - 3])
+
+
+def test_contact_and_row_overflow_names_the_setting():
+    from sparsetrav.core.sim.warp_capacity import default_njmax
+
+    env = make_env("ducking", 1, ["env.randomization.enabled=false"])
+    # The model-derived default: friction loss on every dof, the limits and 48 contacts
+    # of 4 pyramidal rows; mujoco_warp's own (64) overflowed in jump_up.
+    assert default_njmax(env.model, 48) >= env.model.nv + 48 * 4 > 64
+    small = WarpBackend(env.model, 1, SimConfig(backend="warp", njmax=4))
+    small.qpos[:] = env.backend.qpos  # standing: both feet on the floor
+    for _ in range(3):
+        small.step()
+    with pytest.raises(RuntimeError, match=r"raise sim\.njmax \(now 4\)"):
+        small.check_capacity()
 
 
 def test_unknown_field_and_bad_device_name_the_fix():

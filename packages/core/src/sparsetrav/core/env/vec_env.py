@@ -114,16 +114,18 @@ class SparsetravEnv(VecEnv):
                                                        task.config.lidar_overrides)
         self.base_reward_cfg = cfg.rewards
         task.setup(self)
+        # These three default to device="cpu" (not the scope's device): pass ours.
         self.rewards = RewardManager(base_reward_terms(cfg.rewards) + task.reward_terms(),
-                                     self.num_envs, self.dt)
-        self.curriculum = LevelCurriculum(cfg.curriculum, self.num_envs)
+                                     self.num_envs, self.dt, device=self.device)
+        self.curriculum = LevelCurriculum(cfg.curriculum, self.num_envs, device=self.device)
         dr = cfg.randomization
         self.disturbances = Disturbances(dr.disturbances, self.num_envs, self.ids.torso, self.gen)
         if dr.enabled:
             apply_startup(self.backend, self.pipeline, dr.startup, self.ids.robot_bodies,
                           self.ids.torso, self.gen)
         frame_dim = 3 * self.num_actions + 6
-        self.history = FrameHistory(self.num_envs, frame_dim, task.config.history_length)
+        self.history = FrameHistory(self.num_envs, frame_dim, task.config.history_length,
+                                    device=self.device)
         self._prev_body_pos = torch.zeros(self.num_envs, self.model.nbody, 3, dtype=torch.float64)
         self.body_lin_vel = torch.zeros_like(self._prev_body_pos)  # (N, nbody, 3) [m/s]
         self.filter_result = self.pipeline.set_targets(self.targets)

@@ -6,6 +6,7 @@ observation normalizers, iteration), ``curve.csv`` and ``curve.png``.
 ``resume`` continues a run from its latest checkpoint up to ``iterations`` in
 total (the run's own setting unless given): bit-exact when the checkpoint's
 ``state_<it>.pt`` is there (see :mod:`sparsetrav.core.learn.curve_runner`).
+Under torchrun every process trains one rank (:mod:`sparsetrav.core.learn.distributed`).
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ import datetime as dt
 import pathlib
 import random
 import re
+import tempfile
 import warnings
 
 import numpy as np
@@ -22,7 +24,7 @@ import torch
 from sparsetrav.core.config import load_yaml, save_yaml
 from sparsetrav.core.env.factory import make_env
 from sparsetrav.core.learn.action_space import ActionSpace
-from sparsetrav.core.learn.curve_runner import CurveRunner
+from sparsetrav.core.learn.distributed import DistributedCurveRunner, RankInfo, finish, rank_config
 from sparsetrav.core.learn.train_config import TrainConfig
 
 
@@ -58,8 +60,11 @@ def train_teacher(cfg: TrainConfig, runs_root: pathlib.Path = pathlib.Path("runs
                   total_iterations: int | None = None) -> dict:
     """Train (or resume) and return a summary with the run folder and the curve.
 
-    ``total_iterations`` (resume only) replaces the run's planned total.
+    ``total_iterations`` (resume only) replaces the run's planned total. Under
+    torchrun, only rank 0 creates and writes the run folder; the summary says
+    which rank returned it.
     """
+    info = RankInfo.from_environ()
     if resume is not None:
         run_dir = pathlib.Path(resume)
         saved = load_yaml(TrainConfig, run_dir / "config.yaml")
@@ -68,31 +73,67 @@ def train_teacher(cfg: TrainConfig, runs_root: pathlib.Path = pathlib.Path("runs
         checkpoint = latest_checkpoint(run_dir)
         if checkpoint is None:
             raise FileNotFoundError(f"--resume {run_dir}: no model_<it>.pt checkpoint in it")
-    else:
+    elif info.is_main:
         run_dir, checkpoint = new_run_dir(pathlib.Path(runs_root), cfg.task), None
-    save_yaml(cfg, run_dir / "config.yaml")
+    else:
+        run_dir, checkpoint = None, None
+    with tempfile.TemporaryDirectory(prefix=f"sparsetrav-rank{info.rank}-") as scratch:
+        if info.is_main:
+            save_yaml(cfg, run_dir / "config.yaml")  # the base seed: ranks derive theirs
+            log_dir = run_dir
+        else:
+            # rsl-rl writes nothing on other ranks; the curve rows they log go here.
+            log_dir = pathlib.Path(scratch)
+        try:
+            return _train(rank_config(cfg, info), info, run_dir, log_dir, checkpoint,
+                          progress and info.is_main)
+        finally:
+            finish(info)
+
+
+def _train(cfg: TrainConfig, info: RankInfo, run_dir: pathlib.Path | None,
+           log_dir: pathlib.Path, checkpoint: pathlib.Path | None, progress: bool) -> dict:
     seed_everything(cfg.seed)
     env = make_env(cfg.task, cfg.num_envs,
                    [f"task.{o}" for o in cfg.task_overrides]
                    + [f"env.{o}" for o in cfg.env_overrides] + [f"env.seed={cfg.seed}"])
-    ActionSpace.of_env(env).save(run_dir)
-    runner = CurveRunner(env, cfg.rsl_rl(), log_dir=str(run_dir), iterations=cfg.iterations,
-                         progress=progress)
+    if env.device.type == "cuda":
+        torch.cuda.set_device(env.device)  # bare "cuda" tensors of this rank go to its GPU
+    if info.is_main:
+        ActionSpace.of_env(env).save(run_dir)
+    # The policy learns on the env's device: observations never cross the bus.
+    runner = DistributedCurveRunner(env, cfg.rsl_rl(), log_dir=str(log_dir),
+                                    iterations=cfg.iterations, device=str(env.device),
+                                    progress=progress)
     exact = None
     if checkpoint is not None:
-        exact = runner.restore(checkpoint)
-        if not exact:
+        if info.is_main:
+            exact = runner.restore(checkpoint)
+        else:
+            # Rank 0's state file holds rank 0's envs only: other ranks go on from the
+            # weights with fresh episodes of their own seed.
+            runner.load(str(checkpoint), map_location=str(env.device))
+            runner.current_learning_iteration += 1
+        if not exact and info.is_main:
             warnings.warn(f"{checkpoint} has no state file beside it: resuming from the "
-                          "weights with fresh episodes (not bit-exact)", stacklevel=2)
+                          "weights with fresh episodes (not bit-exact)", stacklevel=3)
+        exact = exact and not info.distributed
     remaining = cfg.iterations - runner.current_learning_iteration
     if remaining <= 0:
         raise ValueError(f"--resume {run_dir}: the run already did {cfg.iterations} "
                          "iterations; pass --iterations N (the new total) to go on")
     runner.learn(num_learning_iterations=remaining)
     runner.bar.close()
-    from sparsetrav.core.learn.plots import plot_curve
+    summary = {"rank": info.rank, "world_size": info.world_size, "seed": cfg.seed,
+               "device": str(env.device), "run_dir": str(run_dir) if run_dir else None,
+               "iterations": len(runner.curve), "last": runner.curve[-1] if runner.curve else {},
+               "exact_resume": exact}
+    if not info.is_main:
+        return summary
+    from sparsetrav.core.learn.plots import plot_curve, plot_terms
 
     png = plot_curve(runner.curve, run_dir / "curve.png", f"{cfg.task} teacher (PPO)")
-    return {"run_dir": str(run_dir), "iterations": len(runner.curve), "curve_png": str(png),
-            "last": runner.curve[-1] if runner.curve else {}, "exact_resume": exact,
+    terms = plot_terms(runner.logger.term_rows, run_dir / "terms.png",
+                       f"{cfg.task} teacher: reward terms, terminations, action noise")
+    return {**summary, "curve_png": str(png), "terms_png": str(terms) if terms else None,
             "checkpoint": str(latest_checkpoint(run_dir))}

@@ -2,6 +2,7 @@
 
 from sparsetrav.core.sim.backend import EnvIds, SimBackend, SimConfig
 from sparsetrav.core.sim.cpu import CpuBackend, apply_sim_config
+from sparsetrav.core.sim.device import device_scope
 from sparsetrav.core.sim.layout import LayoutError, ModelLayout
 
 
@@ -15,4 +16,4 @@ def make_backend(model, num_envs: int, cfg: SimConfig) -> SimBackend:
 
 
 __all__ = ["CpuBackend", "EnvIds", "LayoutError", "ModelLayout", "SimBackend", "SimConfig",
-           "apply_sim_config", "make_backend"]
+           "apply_sim_config", "device_scope", "make_backend"]

@@ -39,7 +39,7 @@ def apply_sim_config(model: mujoco.MjModel, cfg: SimConfig) -> mujoco.MjModel:
 def _view(array: np.ndarray, device: torch.device) -> torch.Tensor:
     if device.type != "cpu":
         raise ValueError(f"sim.device={device}: the CPU backend keeps state on the CPU; "
-                         "use --backend warp for GPU devices")
+                         "GPU devices need sim.backend=warp (--set env.sim.backend=warp)")
     with warnings.catch_warnings():
         # Output arrays are read-only by contract; torch warns that it cannot mark them so.
         warnings.simplefilter("ignore", UserWarning)

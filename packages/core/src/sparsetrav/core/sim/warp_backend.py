@@ -19,8 +19,6 @@ captured once as a CUDA graph and replayed.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
-
 import mujoco
 import numpy as np
 import torch
@@ -28,10 +26,16 @@ import torch
 from sparsetrav.core.sim.backend import EnvIds, SimBackend, SimConfig
 from sparsetrav.core.sim.cpu import apply_sim_config
 from sparsetrav.core.sim.layout import ModelLayout
+from sparsetrav.core.sim.warp_capacity import (
+    CAPACITY_BITS,
+    CHECK_EVERY,
+    DEFAULT_NCONMAX,
+    default_njmax,
+    overflow_message,
+)
 from sparsetrav.core.sim.warp_fields import (
     EMULATED_FIELDS,
     MAT33_OUTPUTS,
-    RAY_MASK_FIELDS,
     SET_CONST_OUTPUTS,
     STATE_FIELDS,
     batchable_model_fields,
@@ -40,6 +44,7 @@ from sparsetrav.core.sim.warp_fields import (
     static_geom_frames,
     tile_per_world,
 )
+from sparsetrav.core.sim.warp_rays import WarpRays
 
 
 def import_warp():
@@ -54,7 +59,7 @@ def import_warp():
     return warp, mujoco_warp
 
 
-class WarpBackend(SimBackend):
+class WarpBackend(WarpRays, SimBackend):
     """``num_envs`` copies of ``model`` as the worlds of one mujoco_warp Data."""
 
     def __init__(self, model: mujoco.MjModel, num_envs: int, cfg: SimConfig | None = None) -> None:
@@ -80,9 +85,11 @@ class WarpBackend(SimBackend):
             # cfrc_ext (external contact forces per body) is an output the base reward
             # block reads; mujoco_warp fills it only when asked to.
             self._m.opt.run_rne_postconstraint = True
-            self._d = mjw.make_data(self.model, nworld=num_envs,
-                                    nconmax=self.cfg.nconmax or None,
-                                    njmax=self.cfg.njmax or None)
+            # Sized from the model, not mujoco_warp's defaults (see warp_capacity).
+            self.nconmax = self.cfg.nconmax or DEFAULT_NCONMAX
+            self.njmax = self.cfg.njmax or default_njmax(self.model, self.nconmax)
+            self._d = mjw.make_data(self.model, nworld=num_envs, nconmax=self.nconmax,
+                                    njmax=self.njmax)
         self._batchable = batchable_model_fields(type(self._m))
         d = self._d
         # name -> (raw float32 view, float64 mirror); the mirror is what callers see.
@@ -96,6 +103,9 @@ class WarpBackend(SimBackend):
         self._kinematics_stale = False
         self._ray_buffers: dict[int, tuple] = {}
         self._static_geoms = static_geom_frames(self.model, self.device)
+        # Overflow flags collected on the device (a reset clears a world's own).
+        self._overflow = torch.zeros(num_envs, dtype=torch.int32, device=self.device)
+        self._unchecked_steps = 0
         self.reset()
         self.forward()
 
@@ -182,6 +192,25 @@ class WarpBackend(SimBackend):
                 self._wp.capture_launch(graph)
         self._pull()
         self._kinematics_stale = not refresh
+        self._collect_overflow()
+        self._unchecked_steps += nstep
+        if self._unchecked_steps >= CHECK_EVERY:
+            self.check_capacity()
+
+    def _collect_overflow(self) -> None:
+        self._overflow |= self._view(self._d.overflow) & CAPACITY_BITS
+
+    def check_capacity(self) -> None:
+        """Raise if a world ran out of contacts or constraint rows since the last check."""
+        self._unchecked_steps = 0
+        flags = self._overflow.tolist()  # the one host sync
+        bad = [w for w, f in enumerate(flags) if f]
+        if bad:
+            bits = 0
+            for w in bad:
+                bits |= flags[w]
+            self._overflow.zero_()
+            raise RuntimeError(overflow_message(bits, bad, self.nconmax, self.njmax))
 
     def _mask(self, env_ids: EnvIds) -> np.ndarray | None:
         if env_ids is None:
@@ -211,6 +240,7 @@ class WarpBackend(SimBackend):
         if mask is None:
             mask = np.ones(self.num_envs, dtype=bool)
         self._push()  # envs not reset keep the inputs callers wrote
+        self._collect_overflow()  # reset_data clears the reset worlds' flags
         with self._scope():
             if keyframe is None:
                 self._mjw.reset_data(self._m, self._d, wp.array(mask, dtype=bool))
@@ -346,74 +376,3 @@ class WarpBackend(SimBackend):
             target[...] = field[int(env)].detach().cpu().numpy().reshape(target.shape)
         mujoco.mj_setConst(m, mujoco.MjData(m))
         return m
-
-    # -- sensing -----------------------------------------------------------------
-    def _buffers(self, nray: int) -> tuple:
-        if nray not in self._ray_buffers:
-            wp, n, dev = self._wp, self.num_envs, self._dev
-            pnt = torch.zeros(n, nray, 3, dtype=torch.float32, device=self.device)
-            vec = torch.zeros_like(pnt)
-            vec[..., 2] = -1.0  # worlds not asked for cast a harmless ray
-            self._ray_buffers[nray] = (
-                pnt, vec, wp.from_torch(pnt, dtype=wp.vec3), wp.from_torch(vec, dtype=wp.vec3),
-                wp.empty(nray, dtype=int, device=dev), wp.empty((n, nray), dtype=float, device=dev),
-                wp.empty((n, nray), dtype=int, device=dev),
-                wp.empty((n, nray), dtype=wp.vec3, device=dev))
-        return self._ray_buffers[nray]
-
-    def ray(self, origins: torch.Tensor, directions: torch.Tensor,
-            geomgroup: Sequence[int] | None = None, include_static: bool = True,
-            exclude_body: int = -1, env_ids: EnvIds = None) -> tuple[torch.Tensor, torch.Tensor]:
-        mask = self._mask(env_ids)
-        rows = slice(None) if mask is None else torch.from_numpy(mask).to(self.device)
-        nray = directions.shape[1]
-        pnt, vec, wpnt, wvec, exclude, dist, geomid, normal = self._buffers(nray)
-        pnt[rows] = origins.to(self.device, torch.float32).expand(-1, nray, -1)
-        vec[rows] = directions.to(self.device, torch.float32)
-        exclude.fill_(int(exclude_body))
-        group = self._ray_groups(geomgroup)
-        self._push()
-        with self._scope():
-            if self._kinematics_stale:
-                # Rays read geom poses; after a step without refresh they are one
-                # substep old, while the CPU backend's rays use the current qpos.
-                self._mjw.kinematics(self._m, self._d)
-                self._kinematics_stale = False
-            restore = self._hide_geoms(geomgroup)
-            try:
-                self._mjw.rays(self._m, self._d, wpnt, wvec, group, bool(include_static),
-                               exclude, dist, geomid, normal)
-            finally:
-                if restore is not None:
-                    restore()
-        d, g = self._view(dist), self._view(geomid)
-        return d[rows].double(), g[rows].clone()
-
-    def _ray_groups(self, geomgroup: Sequence[int] | None):
-        vec6 = self._mjw._src.types.vec6
-        if geomgroup is None or "geom_group" in self._fields:
-            return vec6(-1.0, -1.0, -1.0, -1.0, -1.0, -1.0)  # no group filter in the kernel
-        flags = [float(bool(v)) for v in geomgroup]
-        if len(flags) != 6:
-            raise ValueError(f"geomgroup={list(geomgroup)}: need six 0/1 flags")
-        return vec6(*flags)
-
-    def _hide_geoms(self, geomgroup: Sequence[int] | None):
-        """With a per-env ``geom_group``, hide each world's geoms outside ``geomgroup``
-        for one ray cast; returns the function that puts their visibility back."""
-        if geomgroup is None or "geom_group" not in self._fields:
-            return None
-        allowed = torch.tensor([bool(v) for v in geomgroup], device=self.device)
-        hidden = ~allowed[self._fields["geom_group"][1].clamp(0, 5).long()]
-        for name in RAY_MASK_FIELDS:
-            self.model_field(name)
-        # The raw arrays, written directly: the mirrors stay as callers left them.
-        rgba, matid = (self._fields[name][0] for name in RAY_MASK_FIELDS)
-        alpha, mats = rgba[..., 3].clone(), matid.clone()
-        rgba[..., 3] = torch.where(hidden, torch.zeros_like(alpha), alpha)
-        matid.copy_(torch.where(hidden, torch.full_like(mats, -1), mats))
-
-        def restore() -> None:
-            rgba[..., 3] = alpha
-            matid.copy_(mats)
-        return restore
