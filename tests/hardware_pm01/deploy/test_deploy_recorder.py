@@ -92,3 +92,20 @@ def test_cli_sim_deploy_writes_a_closed_bag_with_every_topic(exported, tmp_path)
     assert log.config["action_scale"] == 0.25 and log.config["model_version"]
     events = [json.loads(x) for x in (out / "events.jsonl").read_text().splitlines()]
     assert [e["fault"] for e in events][-1] == "operator_stop"
+
+
+def test_connect_warms_the_policy_up_without_touching_its_state(make_runtime):
+    runtime = make_runtime("torchscript")  # connected: warmed up once already
+    calls = []
+    step = runtime.policy.step_state
+
+    def counting(obs, lidar, h):
+        calls.append(obs.shape)
+        return step(obs, lidar, h)
+
+    runtime.policy.step_state = counting
+    h = runtime.policy.h.copy()
+    runtime.warm_up()
+    # The warm-up input has the width of a real observation, and the GRU state is the same.
+    assert calls == [(1, runtime.builder.width)] * 3
+    assert np.array_equal(runtime.policy.h, h)

@@ -48,6 +48,11 @@ class ObservationBuilder:
         self.goal_xy = torch.zeros(1, 2, dtype=torch.float64)
         self.trigger = torch.zeros(1, dtype=torch.bool)
 
+    @property
+    def width(self) -> int:
+        """D, the width of :meth:`observe`'s output."""
+        return self.history.frames.shape[1] * self.frame_dim + len(self.command_layout)
+
     def frame(self, state: RobotState) -> torch.Tensor:
         """(1, 3A + 6) float32 proprio frame of ``state`` with the current last action."""
         q = torch.from_numpy(np.asarray(state.q, dtype=np.float64))[None]

@@ -77,6 +77,9 @@ class TickRecord:
     trip: Trip | None = None
 
 
+WARM_UP_CALLS = 3  # TorchScript's profiling executor optimizes after its second call
+
+
 class DeployRuntime:
     """Runs an exported student on a robot through a transport (see the module docstring)."""
 
@@ -124,9 +127,22 @@ class DeployRuntime:
         """Handshake; refuses a robot whose joint order is not the robot config's."""
         self.info = self.transport.connect(self.config.connect_timeout_s)
         check_robot_info(self.info, self.robot)
+        self.warm_up()
         if self.recorder is not None:
             self.recorder.begin(self.info, self.robot, self.meta)
         return self.info
+
+    def warm_up(self, calls: int = WARM_UP_CALLS) -> None:
+        """Run the student on a zero observation and throw the result away.
+
+        The first calls of a TorchScript graph (its profiling executor) or an ONNX
+        session are several times slower than the rest (~15 ms against 0.3 ms here):
+        on the first ticks of a run they would miss the deadline three times in a row
+        and trip the supervisor before the robot moved. The GRU state is untouched.
+        """
+        obs = np.zeros((1, self.builder.width), dtype=np.float32)
+        for _ in range(calls):
+            self.policy.step_state(obs, self.lidar_obs, np.zeros_like(self.policy.h))
 
     def run(self, duration_s: float | None = None) -> dict:
         """Tick until ``duration_s`` [s] (None: until Ctrl-C); returns :meth:`summary`."""
