@@ -37,15 +37,33 @@ def _check_found(analysis, truth: dict) -> None:
         assert got >= 0.5 * g, f"{chan}: held-out gain {got:.3f} < half the oracle's {g:.3f}"
 
 
+# The seeded default-run draws come from the actuator and battery effects (the same
+# draws as before the dynamics channel); the dynamics effects have their own test.
+TORQUE_SIDE = tuple(e for e in SEARCHABLE if load_library()[e].channel != "dynamics")
+
+
 @pytest.mark.parametrize("seed", [0, 1, 2])
 def test_hidden_effect_is_named(make_log, seed):
     rng = np.random.default_rng(1000 + seed)
-    name = SEARCHABLE[int(rng.integers(len(SEARCHABLE)))] if seed else SEARCHABLE[seed]
+    name = TORQUE_SIDE[int(rng.integers(len(TORQUE_SIDE)))] if seed else TORQUE_SIDE[seed]
     truth = {name: draw_effect(name, rng)}
     analysis = analyze_log(make_log(truth, seed))
     assert oracle_gain(analysis, truth)[load_library()[name].channel] > 0.2  # detectable draw
     _check_found(analysis, truth)
     assert [e["name"] for e in analysis.summary["effects"]] == [name]
+
+
+@pytest.mark.parametrize("name", ["joint_friction", "motor_zero_offset"])
+def test_hidden_dynamics_effect_is_named(make_log, name):
+    """The dynamics channel's effects: invisible to the actuator channel (the drive's torque
+    from the measured state is unchanged), named from the windows' trajectories."""
+    rng = np.random.default_rng(2000 + len(name))
+    truth = {name: draw_effect(name, rng)}
+    analysis = analyze_log(make_log(truth, 40 + len(name)))
+    assert oracle_gain(analysis, truth)["dynamics"] > 0.2  # detectable draw
+    _check_found(analysis, truth)
+    assert [e["name"] for e in analysis.summary["effects"]] == [name]
+    assert analysis.summary["effects"][0]["heldout_gain"].keys() == {"dynamics"}
 
 
 @pytest.mark.benchmark
@@ -58,8 +76,11 @@ def test_hidden_effect_sweep(make_log, seed):
     _check_found(analysis, truth)
 
 
-def test_two_effects_both_found(make_log):
-    truth = {"torque_bias": {"bias": 1.2}, "battery_sag": {"k_sag_scale": 1.6}}
+def test_effects_on_three_channels_found(make_log):
+    """One effect per channel; the friction is fitted with the torque bias fixed in the
+    dynamics replay (a bias alone bends the windows' trajectories too)."""
+    truth = {"torque_bias": {"bias": 1.2}, "battery_sag": {"k_sag_scale": 1.6},
+             "joint_friction": {"coulomb": 1.0, "viscous": 0.2}}
     analysis = analyze_log(make_log(truth, 7))
     assert sorted(e["name"] for e in analysis.summary["effects"]) == sorted(truth)
     _check_found(analysis, truth)
@@ -77,6 +98,9 @@ def test_null_log_no_effect(make_log, seed):
     """
     analysis = analyze_log(make_log({}, seed))
     assert analysis.summary["effects"] == []
+    # Every joint-state channel was searched, the dynamics channel included.
+    assert set(analysis.summary["channels"]) >= {"actuator", "battery", "dynamics"}
+    assert {c.name for c in analysis.result.candidates} >= {"joint_friction", "motor_zero_offset"}
 
 
 @pytest.mark.benchmark

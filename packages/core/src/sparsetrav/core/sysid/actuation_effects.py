@@ -59,12 +59,18 @@ ACTUATION_EFFECTS: tuple[Effect, ...] = (
     Effect("torque_bias", "actuator", "constant torque offset on every joint",
            (EffectParam("bias", 0.0, -5.0, 5.0, "N·m", resolution=0.1),), apply_actuation=_bias),
     Effect("motor_zero_offset", "dynamics", "encoder zero off: the drive sees q + delta",
-           (EffectParam("offset", 0.0, -0.1, 0.1, "rad", resolution=0.005),),
-           apply_actuation=_zero),
+           # Secant steps of a resolution: the joints' own Coulomb friction (0.8 N·m on
+           # the PM-01) sticks small perturbations, so a tiny step sees too little.
+           (EffectParam("offset", 0.0, -0.1, 0.1, "rad", resolution=0.005, fd_step=0.005),),
+           apply_actuation=_zero,
+           # The true position is the measured one less the offset (dynamics windows).
+           extra={"state_offset": "offset"}),
     Effect("joint_friction", "dynamics", "joint Coulomb + viscous friction (MuJoCo dof fields)",
-           (EffectParam("coulomb", 0.0, 0.0, 10.0, "N·m", resolution=0.1),
-            EffectParam("viscous", 0.0, 0.0, 5.0, "N·m·s/rad", resolution=0.05)),
-           apply_model=_friction),
+           (EffectParam("coulomb", 0.0, 0.0, 10.0, "N·m", resolution=0.1, fd_step=0.1),
+            EffectParam("viscous", 0.0, 0.0, 5.0, "N·m·s/rad", resolution=0.05, fd_step=0.05)),
+           apply_model=_friction,
+           # What it writes: the dynamics channel carries these per simulation.
+           extra={"model_fields": ("dof_frictionloss", "dof_damping")}),
     Effect("actuation_delay", "actuator", "targets reach the drives whole control steps late",
            (EffectParam("steps", 0, 0, 6, "control steps", integer=True, resolution=1),),
            apply_actuation=_delay),

@@ -4,7 +4,8 @@ The baseline comes from the log itself: ``/sparsetrav/config`` names the robot
 (``robot``), its gain profile (``gains``) and the actuation config in force
 (``actuation``, the ActuationConfig as YAML); missing keys fall back to the
 robot plugin's defaults. Channels that the log cannot feed are skipped with a
-note (no effort → no actuator channel, no battery topic → no battery channel).
+note (no effort → no actuator channel, no battery topic → no battery channel,
+no fixed-base scene → no dynamics channel, see :mod:`.dynamics`).
 """
 
 from __future__ import annotations
@@ -17,8 +18,9 @@ from sparsetrav.core.actuation import ActuationConfig
 from sparsetrav.core.config.schema import from_data
 from sparsetrav.core.logs import LogFormatError, RobotLog, read_log
 from sparsetrav.core.sysid.channels import ActuatorChannel, BatteryChannel, Channel
+from sparsetrav.core.sysid.dynamics import DynamicsChannel, dynamics_model
 from sparsetrav.core.sysid.extension import ModelExtension
-from sparsetrav.core.sysid.finder import FinderResult, find_effects
+from sparsetrav.core.sysid.finder import FinderResult, find_effects, for_structure
 from sparsetrav.core.sysid.library import load_library
 from sparsetrav.core.sysid.unexplained import find_unexplained
 
@@ -78,8 +80,8 @@ def analyze_log(path, topic_map=None, registry=None, seed: int = 0,
                 scene_xml: str | None = None) -> Analysis:
     """Read, check, replay and search; no files written (see :mod:`.output`).
 
-    ``scene_xml`` replaces the log's ``/sparsetrav/scene`` for the replays that cast
-    into the scene (lidar).
+    ``scene_xml`` replaces the log's ``/sparsetrav/scene`` for the replays that use
+    the scene (dynamics, lidar).
     """
     from sparsetrav.core.plugins import get_registry
 
@@ -99,7 +101,16 @@ def analyze_log(path, topic_map=None, registry=None, seed: int = 0,
         channels["battery"] = BatteryChannel(log, base, joints, library)
     else:
         notes.append("battery channel skipped: needs /battery voltage and joint effort")
-    for chan in sorted({e.channel for e in library.values()} - {"actuator", "battery"}):
+    model, note = dynamics_model(log, robot, scene_xml)
+    if model is not None:
+        try:
+            channels["dynamics"] = DynamicsChannel(log, base, joints, library, model)
+        except LogFormatError as err:  # the other channels still tell what they can
+            notes.append(f"dynamics channel skipped: {err}")
+    else:
+        notes.append(note)
+    for chan in sorted({e.channel for e in library.values()}
+                       - {"actuator", "battery", "dynamics"}):
         # Channels of other packages (lidar) come with their effects: extra["channel"].
         names = sorted(e.name for e in library.values() if e.channel == chan)
         builders = [e.extra["channel"] for e in library.values()
@@ -128,10 +139,10 @@ def summarize(result: FinderResult, log: RobotLog) -> dict:
     unexplained, channels = [], {}
     for name, st in result.states.items():
         base = st.baseline_residual
-        held = st.fit.fold_residual if st.fit is not None else base
+        held = st.extended_residual
         channels[name] = {"baseline_rmse": float(np.sqrt(np.mean(base ** 2))),
                           "extended_rmse": float(np.sqrt(np.mean(held ** 2)))}
         row_names = getattr(st.channel, "row_names", None) or log.joint_names
-        unexplained += find_unexplained(name, st.residual, st.channel.times, st.channel.joint,
-                                        row_names)
+        unexplained += find_unexplained(name, for_structure(st.channel, st.residual),
+                                        st.channel.times, st.channel.joint, row_names)
     return {"effects": effects, "unexplained": unexplained, "channels": channels}

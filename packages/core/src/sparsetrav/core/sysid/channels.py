@@ -10,6 +10,12 @@ blocks) and a joint index (for the "unexplained" report).
   thermal state replayed from the measured torques) minus the measured effort.
 * ``battery``: voltage predicted by the battery model from the measured torques
   minus the measured voltage.
+* ``dynamics`` (:mod:`.dynamics`): windows rolled out from measured states.
+
+Optional channel attributes the finder reads: ``depends_on`` (channels whose
+accepted effects are replayed as fixed values), ``gn_iterations`` and
+``shared_jacobian`` (:func:`.fit.fit_many`), ``structure_residual`` (what the
+structure tests see), ``row_names`` (rows that are not one per joint).
 """
 
 from __future__ import annotations

@@ -62,20 +62,39 @@ class Candidate:
 
 @dataclass
 class ChannelState:
+    """Search state of one channel.
+
+    ``fixed``: values of effects accepted on the channels it depends on
+    (``Channel.depends_on``), applied in every replay of this one; ``start_residual``
+    is its residual with them (the baseline's when there are none), which its own
+    effects' gains are measured against.
+    """
+
     channel: Channel
     folds: np.ndarray
     effects: list[Effect] = field(default_factory=list)
     fit: Fit | None = None
     baseline_residual: np.ndarray | None = None
     baseline_heldout_sse: float = 0.0
+    fixed: dict = field(default_factory=dict)
+    start_residual: np.ndarray | None = None
+
+    @property
+    def start_sse(self) -> float:
+        return float(np.sum(self.start_residual ** 2))
 
     @property
     def heldout_sse(self) -> float:
-        return float(self.fit.fold_sse.sum()) if self.fit is not None else self.baseline_heldout_sse
+        return float(self.fit.fold_sse.sum()) if self.fit is not None else self.start_sse
 
     @property
     def residual(self) -> np.ndarray:
-        return self.fit.residual if self.fit is not None else self.baseline_residual
+        return self.fit.residual if self.fit is not None else self.start_residual
+
+    @property
+    def extended_residual(self) -> np.ndarray:
+        """Held-out residual of the extended model (what ``extended_rmse`` reports)."""
+        return self.fit.fold_residual if self.fit is not None else self.start_residual
 
 
 @dataclass
@@ -92,61 +111,38 @@ class FinderResult:
 
 def find_effects(channels: dict[str, Channel], library: dict[str, Effect],
                  seed: int = 0) -> FinderResult:
-    """Run the stepwise search over the effects of ``library`` whose channel is present."""
+    """Run the stepwise search over the effects of ``library`` whose channel is present.
+
+    Channels that depend on others (the dynamics channel replays the actuation
+    pipeline, so an actuator effect changes its trajectories) are searched after
+    those are settled and their names checked, with their accepted values fixed.
+    """
     rng = np.random.default_rng(seed)
     states: dict[str, ChannelState] = {}
     for name, ch in channels.items():
         base = ch.residuals([{}])[0]
-        st = ChannelState(channel=ch, folds=folds_of(ch.times, NUM_FOLDS), baseline_residual=base)
+        st = ChannelState(channel=ch, folds=folds_of(ch.times, NUM_FOLDS), baseline_residual=base,
+                          start_residual=base)
         st.baseline_heldout_sse = float(np.sum(base ** 2))
         states[name] = st
-    pool = [e for e in library.values() if e.channel in states]
+    first = [n for n, ch in channels.items() if not getattr(ch, "depends_on", ())]
+    stages = [first, [n for n in channels if n not in first]]
     accepted: list[Accepted] = []
     candidates: list[Candidate] = []
-    for step in range(MAX_EFFECTS):
-        best = None
-        by_channel: dict[str, list[Effect]] = {}
-        for effect in pool:
-            by_channel.setdefault(effect.channel, []).append(effect)
-        for chan, effects in by_channel.items():
-            st = states[chan]
-            start = st.fit.values if st.fit is not None else None
-            fits = fit_many(st.channel, [[*st.effects, e] for e in effects], st.folds,
-                            start=start)
-            for effect, fit in zip(effects, fits, strict=True):
-                gain = 1.0 - float(fit.fold_sse.sum()) / max(st.heldout_sse, 1e-300)
-                nparams = len(effect.params)
-                ncont = sum(not p.integer for p in effect.params)
-                jac = fit.jacobian[:, fit.jacobian.shape[1] - ncont:]
-                null = null_gain_quantile(jac, st.residual, st.folds, st.channel.joint,
-                                          NULL_DRAWS, NULL_QUANTILE, rng)
-                threshold = max(null, 0.0) + PARAM_PENALTY * nparams + MIN_GAIN
-                candidates.append(Candidate(step, effect.name, effect.channel, gain, threshold))
-                # Rank by penalised held-out gain; accept above the null threshold and only
-                # when the fitted change is large enough to be more than replay error.
-                score = gain - PARAM_PENALTY * nparams
-                ok = gain > threshold and effect.relevant(fit.values[effect.name])
-                if ok and (best is None or score > best[0]):
-                    best = (score, effect, fit, gain, threshold)
-        if best is None:
-            break
-        _, effect, fit, gain, threshold = best
-        st = states[effect.channel]
-        st.effects.append(effect)
-        st.fit = fit
-        pool.remove(effect)
-        accepted.append(Accepted(effect, fit.values[effect.name], {}, {effect.channel: gain},
-                                 threshold))
-    withdrawn = []
-    for name, st in states.items():
-        if st.fit is None:
-            continue
-        total = 1.0 - st.heldout_sse / max(st.baseline_heldout_sse, 1e-300)
-        rows = _moved_rows(st)
-        if total < CONFIDENT_GAIN and structured(st.fit.residual[rows], st.channel.joint[rows]):
-            withdrawn += [a for a in accepted if a.effect.channel == name]
-            accepted = [a for a in accepted if a.effect.channel != name]
-            st.effects, st.fit = [], None
+    withdrawn: list[Accepted] = []
+    for stage in stages:
+        for name in stage:
+            st = states[name]
+            st.fixed = {a.effect.name: dict(a.values) for a in accepted
+                        if a.effect.channel in getattr(st.channel, "depends_on", ())}
+            if st.fixed:
+                st.start_residual = st.channel.residuals([st.fixed])[0]
+        pool = [e for e in library.values() if e.channel in stage]
+        _search({n: states[n] for n in stage}, pool, accepted, candidates, rng)
+        for name in stage:
+            gone = _withdraw(states[name], accepted)
+            withdrawn += gone
+            accepted = [a for a in accepted if a not in gone]
     for st in states.values():  # intervals of the final joint fits
         if st.fit is None:
             continue
@@ -162,14 +158,77 @@ def find_effects(channels: dict[str, Channel], library: dict[str, Effect],
                         withdrawn=withdrawn)
 
 
+def _search(states: dict[str, ChannelState], pool: list[Effect], accepted: list[Accepted],
+            candidates: list[Candidate], rng: np.random.Generator) -> None:
+    """Forward-stepwise acceptance over ``pool`` (in place: ``accepted``, ``candidates``)."""
+    pool = list(pool)
+    step = len({c.step for c in candidates})
+    while len(accepted) < MAX_EFFECTS and pool:
+        best = None
+        by_channel: dict[str, list[Effect]] = {}
+        for effect in pool:
+            by_channel.setdefault(effect.channel, []).append(effect)
+        for chan, effects in by_channel.items():
+            st = states[chan]
+            start = st.fit.values if st.fit is not None else None
+            fits = fit_many(st.channel, [[*st.effects, e] for e in effects], st.folds,
+                            fixed=st.fixed, start=start)
+            for effect, fit in zip(effects, fits, strict=True):
+                gain = 1.0 - float(fit.fold_sse.sum()) / max(st.heldout_sse, 1e-300)
+                nparams = len(effect.params)
+                ncont = sum(not p.integer for p in effect.params)
+                jac = fit.jacobian[:, fit.jacobian.shape[1] - ncont:]
+                null = null_gain_quantile(jac, st.residual, st.folds, st.channel.joint,
+                                          NULL_DRAWS, NULL_QUANTILE, rng)
+                threshold = max(null, 0.0) + PARAM_PENALTY * nparams + MIN_GAIN
+                candidates.append(Candidate(step, effect.name, effect.channel, gain, threshold))
+                # Rank by penalised held-out gain; accept above the null threshold and only
+                # when the fitted change is large enough to be more than replay error.
+                score = gain - PARAM_PENALTY * nparams
+                ok = gain > threshold and effect.relevant(fit.values[effect.name])
+                if ok and (best is None or score > best[0]):
+                    best = (score, effect, fit, gain, threshold)
+        step += 1
+        if best is None:
+            return
+        _, effect, fit, gain, threshold = best
+        st = states[effect.channel]
+        st.effects.append(effect)
+        st.fit = fit
+        pool.remove(effect)
+        accepted.append(Accepted(effect, fit.values[effect.name], {}, {effect.channel: gain},
+                                 threshold))
+
+
+def _withdraw(st: ChannelState, accepted: list[Accepted]) -> list[Accepted]:
+    """The names of ``st``'s channel when it stays structured below CONFIDENT_GAIN (reset)."""
+    if st.fit is None:
+        return []
+    total = 1.0 - st.heldout_sse / max(st.start_sse, 1e-300)
+    rows = _moved_rows(st)
+    if total < CONFIDENT_GAIN and structured(for_structure(st.channel, st.fit.residual)[rows],
+                                             st.channel.joint[rows]):
+        st.effects, st.fit = [], None
+        return [a for a in accepted if a.effect.channel == st.channel.name]
+    return []
+
+
+def for_structure(channel: Channel, residual: np.ndarray) -> np.ndarray:
+    """The residual the structure tests see: the channel's ``structure_residual`` of it
+    where it has one (dynamics: replay noise of the start state removed)."""
+    hook = getattr(channel, "structure_residual", None)
+    return hook(residual) if hook is not None else residual
+
+
 def _moved_rows(st: ChannelState) -> np.ndarray:
     """Rows whose structure counts against the channel's names.
 
     On joint channels every row (an effect acts on all joints). On channels whose
-    rows are distinct statistics (``row_names``: lidar), only the statistics the
-    accepted effects move: structure in a statistic they do not touch (say the
-    edge statistics under a range bias) is reported as unexplained but is no sign
-    that the names are wrong.
+    rows are distinct statistics (``row_names``: lidar; dynamics, q and q̇ per
+    joint), only the statistics the accepted effects move: structure in a
+    statistic they do not touch (say the edge statistics under a range bias, or
+    the waist yaw, which has no gravity gradient, under a zero offset) is
+    reported as unexplained but is no sign that the names are wrong.
     """
     jac = st.fit.jacobian
     every = np.ones(st.channel.joint.shape, dtype=bool)

@@ -93,6 +93,21 @@ def _perturbed(space: _Space, th: np.ndarray, i: int) -> tuple[np.ndarray, float
     return pert, h
 
 
+def _evaluate(channel: Channel, cands: list[dict]) -> np.ndarray:
+    """``channel.residuals(cands)``, each distinct candidate replayed once.
+
+    All fold fits start from the same θ, so a first iteration's candidates repeat
+    once per fold; a replay pass (the dynamics channel above all) is the cost.
+    """
+    keys = [tuple(sorted((n, tuple(sorted(v.items()))) for n, v in c.items())) for c in cands]
+    first: dict[tuple, int] = {}
+    for i, key in enumerate(keys):
+        first.setdefault(key, i)
+    res = channel.residuals([cands[i] for i in first.values()])
+    slot = {key: n for n, key in enumerate(first)}
+    return res[[slot[key] for key in keys]]
+
+
 def fit_many(channel: Channel, effect_sets: list[list[Effect]], folds: np.ndarray,
              fixed: dict | None = None, start: dict | None = None) -> list[Fit]:
     """Fit each set of effects (jointly) on ``channel``, full data and leave-one-fold-out.
@@ -108,9 +123,14 @@ def fit_many(channel: Channel, effect_sets: list[list[Effect]], folds: np.ndarra
         space = _Space(effects)
         for integer in space.grid():
             tracks.append((si, space, integer, [space.theta0(start) for _ in weights]))
-    iterations = GN_ITERATIONS if any(t[1].cont for t in tracks) else 0
+    iterations = getattr(channel, "gn_iterations", GN_ITERATIONS)
+    iterations = iterations if any(t[1].cont for t in tracks) else 0
+    # Channels with costly replays (dynamics) let every fold follow the full-data fit
+    # until the last iteration, which is each fold's own step from there: identical
+    # candidates replay once (_evaluate), so an iteration costs one fit, not k + 1.
+    shared = bool(getattr(channel, "shared_jacobian", False))
     jacs: dict[tuple[int, int], np.ndarray] = {}
-    for _ in range(iterations):
+    for it in range(iterations):
         cands, index = [], []
         for ti, (_, space, integer, thetas) in enumerate(tracks):
             for s, th in enumerate(thetas):
@@ -120,7 +140,7 @@ def fit_many(channel: Channel, effect_sets: list[list[Effect]], folds: np.ndarra
                     pert, h = _perturbed(space, th, i)
                     cands.append({**fixed, **space.values(pert, integer)})
                     index.append((ti, s, i, h))
-        res = channel.residuals(cands)
+        res = _evaluate(channel, cands)
         base = {(ti, s): res[n] for n, (ti, s, i, _) in enumerate(index) if i < 0}
         for n, (ti, s, i, h) in enumerate(index):
             if i >= 0:
@@ -128,13 +148,19 @@ def fit_many(channel: Channel, effect_sets: list[list[Effect]], folds: np.ndarra
                 jac = jacs.setdefault((ti, s), np.zeros((res.shape[1], len(space.cont))))
                 jac[:, i] = (res[n] - base[(ti, s)]) / h
         for ti, (_, space, _, thetas) in enumerate(tracks):
-            if space.cont:
-                for s in range(len(weights)):
-                    thetas[s] = _gn_step(thetas[s], base[(ti, s)], jacs[(ti, s)], weights[s],
-                                         space.low, space.high)
+            if not space.cont:
+                continue
+            if shared and it < iterations - 1:
+                full = _gn_step(thetas[k], base[(ti, k)], jacs[(ti, k)], weights[k],
+                                space.low, space.high)
+                thetas[:] = [full.copy() for _ in weights]
+                continue
+            for s in range(len(weights)):
+                thetas[s] = _gn_step(thetas[s], base[(ti, s)], jacs[(ti, s)], weights[s],
+                                     space.low, space.high)
     cands = [{**fixed, **space.values(th, integer)}
              for _, space, integer, thetas in tracks for th in thetas]
-    final = channel.residuals(cands).reshape(len(tracks), len(weights), -1)
+    final = _evaluate(channel, cands).reshape(len(tracks), len(weights), -1)
     best: dict[tuple[int, int], tuple] = {}
     for ti, (si, space, integer, thetas) in enumerate(tracks):
         for s in range(len(weights)):
@@ -219,17 +245,22 @@ def null_gain_quantile(jacobian: np.ndarray, residual: np.ndarray, folds: np.nda
         sd = float(np.std(x)) or 1e-12
         rho = float(np.clip(np.corrcoef(x[:-1], x[1:])[0, 1], -0.99, 0.99)) if x.size > 2 else 0.0
         series[j] = (rows, sd, 0.0 if not np.isfinite(rho) else rho)
-    gains = []
-    for _ in range(draws):
-        e = np.zeros_like(residual)
-        for rows, sd, rho in series.values():
-            w = rng.standard_normal(rows.size) * sd * np.sqrt(1 - rho ** 2)
-            w[0] = rng.standard_normal() * sd  # start in the stationary distribution
-            e[rows] = lfilter([1.0], [1.0, -rho], w)
-        sse = 0.0
-        for i in range(k):
-            train, held = folds != i, folds == i
-            coef = np.linalg.lstsq(jacobian[train], e[train], rcond=None)[0]
-            sse += float(np.sum((e[held] - jacobian[held] @ coef) ** 2))
-        gains.append(1.0 - sse / float(np.sum(e ** 2)))
+    # All draws at once: one AR(1) filter per joint, one multi-right-hand-side least
+    # squares per fold (the dynamics channel has 48 row groups and ~10^4 rows).
+    e = np.zeros((draws, residual.size))
+    for rows, sd, rho in series.values():
+        w = rng.standard_normal((draws, rows.size)) * sd * np.sqrt(1 - rho ** 2)
+        w[:, 0] = rng.standard_normal(draws) * sd  # start in the stationary distribution
+        e[:, rows] = lfilter([1.0], [1.0, -rho], w, axis=1)
+    # Normal equations per fold from the held-out blocks' sums (train = all - held).
+    jtj, jte = jacobian.T @ jacobian, jacobian.T @ e.T  # (p, p), (p, draws)
+    sse = np.zeros(draws)
+    for i in range(k):
+        held = np.flatnonzero(folds == i)
+        jh, eh = jacobian[held], e[:, held]
+        jtj_h, jte_h = jh.T @ jh, jh.T @ eh.T
+        coef = np.linalg.lstsq(jtj - jtj_h, jte - jte_h, rcond=None)[0]  # (p, draws)
+        sse += (np.sum(eh ** 2, axis=1) - 2 * np.sum(coef * jte_h, axis=0)
+                + np.sum(coef * (jtj_h @ coef), axis=0))
+    gains = 1.0 - sse / np.sum(e ** 2, axis=1)
     return float(np.quantile(gains, quantile))

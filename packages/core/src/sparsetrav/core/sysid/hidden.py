@@ -12,8 +12,8 @@ import numpy as np
 from sparsetrav.core.sysid.library import load_library
 
 SEARCHABLE = ("torque_scale", "torque_bias", "pd_gain_mismatch", "actuation_delay",
-              "thermal_derating", "battery_sag")
-"""Effects on the channels this version replays (actuator, battery)."""
+              "thermal_derating", "battery_sag", "joint_friction", "motor_zero_offset")
+"""Effects on the joint-state channels this version replays (actuator, battery, dynamics)."""
 
 
 def draw_effect(name: str, rng: np.random.Generator) -> dict[str, float]:
@@ -32,15 +32,24 @@ def draw_effect(name: str, rng: np.random.Generator) -> dict[str, float]:
         return {"derating": rng.uniform(0.1, 0.3)}
     if name == "battery_sag":
         return {"k_sag_scale": rng.uniform(1.3, 2.0) if sign > 0 else rng.uniform(0.4, 0.7)}
+    if name == "joint_friction":  # on top of the PM-01's own 0.8 N·m and 0.6 N·m·s/rad
+        return {"coulomb": rng.uniform(0.5, 2.0), "viscous": rng.uniform(0.1, 0.5)}
+    if name == "motor_zero_offset":
+        return {"offset": sign * rng.uniform(0.015, 0.05)}
     raise KeyError(f"no draw for effect {name!r}; drawable: {SEARCHABLE}")
 
 
 def oracle_gain(analysis, effects: dict) -> dict[str, float]:
-    """Gain per channel of the true ``effects`` (name -> params), without fitting."""
+    """Gain per channel of the true ``effects`` (name -> params), without fitting.
+
+    A channel that depends on others (dynamics on actuator) replays their true
+    effects too, as the finder replays their fitted ones.
+    """
     library = load_library()
     out = {}
     for name, st in analysis.result.states.items():
-        mine = {e: v for e, v in effects.items() if library[e].channel == name}
+        chans = {name, *getattr(st.channel, "depends_on", ())}
+        mine = {e: v for e, v in effects.items() if library[e].channel in chans}
         if mine:
             r = st.channel.residuals([mine])[0]
             out[name] = 1.0 - float(np.sum(r ** 2)) / float(np.sum(st.baseline_residual ** 2))

@@ -33,7 +33,8 @@ def _plot_channel(analysis: Analysis, name: str, path: pathlib.Path) -> None:
     t = ch.times[rows]
     measured = ch.measured_of(worst) if hasattr(ch, "measured_of") else np.zeros(t.size)
     fig, ax = plt.subplots(2, 1, figsize=(9, 5), sharex=True)
-    label = analysis.log.joint_names[worst] if worst >= 0 else name
+    row_names = getattr(ch, "row_names", None) or analysis.log.joint_names
+    label = row_names[worst] if worst >= 0 else name
     ax[0].plot(t, measured, "k", lw=1, label="measured")
     ax[0].plot(t, measured + base[rows], "tab:red", lw=0.8, label="baseline")
     ax[0].plot(t, measured + ext[rows], "tab:blue", lw=0.8, ls="--", label="extended")
