@@ -19,6 +19,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Literal
 
+import numpy as np
 import torch
 
 from sparsetrav.core.sim.layout import ModelLayout
@@ -74,6 +75,17 @@ class SimBackend(abc.ABC):
     ctrl: torch.Tensor  # (N, nu) actuator inputs (joint torques for motor actuators) [N·m]
     qfrc_applied: torch.Tensor  # (N, nv) applied generalized forces
     xfrc_applied: torch.Tensor  # (N, nbody, 6) applied Cartesian force/torque, world frame
+
+    def _ids(self, env_ids: EnvIds) -> np.ndarray | None:
+        """``env_ids`` as a checked int64 array (None: every env)."""
+        if env_ids is None:
+            return None
+        if isinstance(env_ids, torch.Tensor):
+            env_ids = env_ids.detach().cpu().numpy()
+        ids = np.asarray(env_ids, dtype=np.int64).reshape(-1)
+        if ids.size and (ids.min() < 0 or ids.max() >= self.num_envs):
+            raise IndexError(f"env_ids out of range [0, {self.num_envs}): {ids.min()}..{ids.max()}")
+        return ids
 
     # -- outputs (read-only) ---------------------------------------------------
     @abc.abstractmethod

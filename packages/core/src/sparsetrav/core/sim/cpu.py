@@ -100,16 +100,6 @@ class CpuBackend(SimBackend):
             raise KeyError(f"{name!r} is not a batch data field; see mujoco.batch.DATA_FIELDS")
         return self._output(name)
 
-    def _ids(self, env_ids: EnvIds) -> np.ndarray | None:
-        if env_ids is None:
-            return None
-        if isinstance(env_ids, torch.Tensor):
-            env_ids = env_ids.detach().cpu().numpy()
-        ids = np.asarray(env_ids, dtype=np.int64).reshape(-1)
-        if ids.size and (ids.min() < 0 or ids.max() >= self.num_envs):
-            raise IndexError(f"env_ids out of range [0, {self.num_envs}): {ids.min()}..{ids.max()}")
-        return ids
-
     def failed_envs(self) -> torch.Tensor:
         """Envs whose last call failed (diverged physics); the runtime resets them."""
         return torch.from_numpy(np.flatnonzero(np.asarray(self._batch.status) != 0))

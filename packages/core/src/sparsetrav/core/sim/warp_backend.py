@@ -213,13 +213,9 @@ class WarpBackend(WarpRays, SimBackend):
             raise RuntimeError(overflow_message(bits, bad, self.nconmax, self.njmax))
 
     def _mask(self, env_ids: EnvIds) -> np.ndarray | None:
-        if env_ids is None:
+        ids = self._ids(env_ids)
+        if ids is None:
             return None
-        if isinstance(env_ids, torch.Tensor):
-            env_ids = env_ids.detach().cpu().numpy()
-        ids = np.asarray(env_ids, dtype=np.int64).reshape(-1)
-        if ids.size and (ids.min() < 0 or ids.max() >= self.num_envs):
-            raise IndexError(f"env_ids out of range [0, {self.num_envs}): {ids.min()}..{ids.max()}")
         mask = np.zeros(self.num_envs, dtype=bool)
         mask[ids] = True
         return mask
