@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 import torch
 
+from sparsetrav.core.env import BalanceAssistConfig
 from sparsetrav.core.env.factory import make_env as make_registered_env
 from sparsetrav.core.learn.train_config import TrainConfig
 from sparsetrav.core.plugins import get_registry
@@ -151,7 +152,9 @@ def test_map_sees_the_assigned_bars_not_the_robot(make_ducking_env):
 
 
 def test_random_actions_64_envs_no_nan_every_termination_and_clean_resets(make_ducking_env):
-    env = make_ducking_env(num_envs=64, episode_length_s=2.0, nthread=2)
+    # Unassisted: the balance assist of level 0 would keep random actions from falling.
+    env = make_ducking_env(num_envs=64, episode_length_s=2.0, nthread=2,
+                           balance_assist=BalanceAssistConfig(enabled=False))
     task = env.task
     gen = torch.Generator().manual_seed(0)
     seen = {"base_too_low": False, "torso_tilt": False, "time_out": False}

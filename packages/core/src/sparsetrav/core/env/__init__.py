@@ -1,5 +1,6 @@
 """The env runtime: tasks on the batched backend as an ``rsl_rl.env.VecEnv``."""
 
+from sparsetrav.core.env.balance_assist import BalanceAssistConfig
 from sparsetrav.core.env.curriculum import CurriculumConfig, LevelCurriculum
 from sparsetrav.core.env.randomization import DomainRandomizationConfig
 from sparsetrav.core.env.rewards import RewardManager, RewardTerm
@@ -7,5 +8,6 @@ from sparsetrav.core.env.task import Task, TaskConfig
 from sparsetrav.core.env.terrain_pool import TerrainPool
 from sparsetrav.core.env.vec_env import EnvConfig, SparsetravEnv
 
-__all__ = ["CurriculumConfig", "DomainRandomizationConfig", "EnvConfig", "LevelCurriculum",
-           "RewardManager", "RewardTerm", "SparsetravEnv", "Task", "TaskConfig", "TerrainPool"]
+__all__ = ["BalanceAssistConfig", "CurriculumConfig", "DomainRandomizationConfig", "EnvConfig",
+           "LevelCurriculum", "RewardManager", "RewardTerm", "SparsetravEnv", "Task", "TaskConfig",
+           "TerrainPool"]

@@ -10,10 +10,11 @@ multi-phase tasks) which phase each env is in. Everything is batched torch on
 from __future__ import annotations
 
 import abc
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import torch
 
+from sparsetrav.core.env.balance_assist import BalanceAssistConfig
 from sparsetrav.core.env.rewards import RewardTerm
 
 
@@ -29,6 +30,8 @@ class TaskConfig:
     lidar: bool = True  # attach a lidar to the observations (group "lidar")
     lidar_sensor: str = "e1r"  # registered sensor: e1r (training noise), e1r-validation, ...
     lidar_overrides: tuple[str, ...] = ()  # --set style overrides of the sensor's config
+    # Fading upright couple on the base for standing tasks (off unless the task turns it on).
+    balance_assist: BalanceAssistConfig = field(default_factory=BalanceAssistConfig)
 
 
 class Task(abc.ABC):

@@ -22,6 +22,7 @@ from tensordict import TensorDict
 
 from sparsetrav.core.actuation import ActuationPipeline
 from sparsetrav.core.config import apply_overrides
+from sparsetrav.core.env.balance_assist import BalanceAssist
 from sparsetrav.core.env.base_rewards import BaseRewardConfig, base_reward_terms
 from sparsetrav.core.env.curriculum import CurriculumConfig, LevelCurriculum
 from sparsetrav.core.env.history import FrameHistory
@@ -120,6 +121,8 @@ class SparsetravEnv(VecEnv):
         self.curriculum = LevelCurriculum(cfg.curriculum, self.num_envs, device=self.device)
         dr = cfg.randomization
         self.disturbances = Disturbances(dr.disturbances, self.num_envs, self.ids.torso, self.gen)
+        self.assist = BalanceAssist(task.config.balance_assist, self.ids.base,
+                                    self.ids.foot_bodies)
         if dr.enabled:
             apply_startup(self.backend, self.pipeline, dr.startup, self.ids.robot_bodies,
                           self.ids.torso, self.gen)
@@ -206,6 +209,7 @@ class SparsetravEnv(VecEnv):
             # Before physics, so the wrench in xfrc_applied is the one the step felt
             # (body_contact_force subtracts it from the external force).
             self.disturbances.step(self.backend, self.dt)
+        self.assist.apply(self)
         self._prev_body_pos.copy_(self.backend.xpos)
         self.filter_result = self.actuated.control_step(self.targets)
         self.body_lin_vel = (self.backend.xpos - self._prev_body_pos) / self.dt
@@ -240,6 +244,8 @@ class SparsetravEnv(VecEnv):
             self.curriculum.update(reset_ids, success[reset_ids], failed[reset_ids])
             self._reset(reset_ids)
         logs["Curriculum/level_mean"] = self.curriculum.levels.mean()
+        if self.assist.cfg.enabled:
+            logs["Curriculum/assist_mean"] = self.assist.scale(self.curriculum.levels).mean()
         self._obs = self._observations()
         extras = {"time_outs": time_out, "log": logs}
         return self._obs, reward.float(), done, extras

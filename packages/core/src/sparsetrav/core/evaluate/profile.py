@@ -36,6 +36,7 @@ import dataclasses
 from dataclasses import dataclass, field
 from typing import Literal
 
+from sparsetrav.core.env.curriculum import CurriculumConfig
 from sparsetrav.core.env.randomization import (
     DisturbanceRandomization,
     DomainRandomizationConfig,
@@ -100,8 +101,11 @@ class ValidationProfile:
         dr = DomainRandomizationConfig(
             enabled=self.randomization, startup=self.startup, reset=self.reset,
             disturbances=DisturbanceRandomization() if self.disturbances else NO_DISTURBANCES)
+        # Curriculum off = every env at level 1: the full task (goal distances, no balance
+        # assist); each configuration fixes its own terrain parameters.
         return EnvConfig(num_envs=num_envs, seed=self.seed + seed_offset, sim=sim,
-                         randomization=dr, model_extension=self.model_extension)
+                         randomization=dr, curriculum=CurriculumConfig(enabled=False),
+                         model_extension=self.model_extension)
 
     def task_changes(self) -> dict:
         """Task config fields the profile sets (the lidar model)."""

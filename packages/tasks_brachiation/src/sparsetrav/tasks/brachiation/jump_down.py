@@ -52,11 +52,11 @@ there (feet down, upright, at standing height, hooks on: 0 % stable landings). F
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import torch
 
-from sparsetrav.core.env import RewardTerm
+from sparsetrav.core.env import BalanceAssistConfig, RewardTerm
 from sparsetrav.tasks.brachiation.base import LadderTask, LadderTaskConfig
 from sparsetrav.tasks.brachiation.geometry import uprightness, yaw
 
@@ -64,6 +64,9 @@ from sparsetrav.tasks.brachiation.geometry import uprightness, yaw
 @dataclass(frozen=True)
 class JumpDownConfig(LadderTaskConfig):
     episode_length_s: float = 4.0
+    balance_assist: BalanceAssistConfig = field(
+        default_factory=lambda: BalanceAssistConfig(enabled=True))
+    """Fading upright wrench at low curriculum levels (``core.env.balance_assist``)."""
     trigger_delay_s: tuple[float, float] = (0.0, 1.0)
     """Delay of the jump-down trigger after reset [s], uniform."""
     landing_below_bar: float = 0.8

@@ -53,7 +53,7 @@ from dataclasses import dataclass, field
 
 import torch
 
-from sparsetrav.core.env import RewardTerm
+from sparsetrav.core.env import BalanceAssistConfig, RewardTerm
 from sparsetrav.core.env.randomization import perturb_initial_state
 from sparsetrav.tasks.brachiation.base import LadderTask, LadderTaskConfig, progress_terms
 from sparsetrav.tasks.brachiation.geometry import closest_on_bars
@@ -66,6 +66,9 @@ GRAVITY = 9.81  # [m/s²]
 @dataclass(frozen=True)
 class JumpUpConfig(LadderTaskConfig):
     episode_length_s: float = 4.0
+    balance_assist: BalanceAssistConfig = field(
+        default_factory=lambda: BalanceAssistConfig(enabled=True))
+    """Fading upright wrench at low curriculum levels (``core.env.balance_assist``)."""
     nominal: NominalPoseConfig = field(default_factory=lambda: NominalPoseConfig(
         joint_offsets=()))
     start_x: float = -0.35

@@ -76,6 +76,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import torch
 
+from sparsetrav.core.env.balance_assist import BalanceAssistConfig
 from sparsetrav.core.env.randomization import perturb_initial_state
 from sparsetrav.core.env.rewards import RewardTerm
 from sparsetrav.core.env.task import Task, TaskConfig
@@ -109,6 +110,9 @@ class DuckingConfig(TaskConfig):
     """The ducking task; lengths in m, angles in rad."""
 
     episode_length_s: float = 12.0  # goals lie up to ~5.5 m ahead
+    balance_assist: BalanceAssistConfig = field(
+        default_factory=lambda: BalanceAssistConfig(enabled=True))
+    """Fading upright wrench at low curriculum levels (``core.env.balance_assist``)."""
     terrain: OverheadBarsConfig = field(default_factory=OverheadBarsConfig)
     height_map: HeightMapConfig = field(default_factory=HeightMapConfig)
     rewards: DuckingRewardConfig = field(default_factory=DuckingRewardConfig)

@@ -1,0 +1,120 @@
+"""A fading upright torque on the floating base: a curriculum of assistance for standing tasks.
+
+Why it exists (measured 2026-12-13, ``docs/decisions.md``): at the gains the
+PM-01's policies run (vendor walking gains, ankle kp 30 N·m/rad) the zero-action
+stance is open-loop unstable. Gravity tips the robot about its ankles with a
+stiffness m·g·h ≈ 42 kg · 9.81 m/s² · 0.75 m ≈ 310 N·m/rad, the two ankle PDs
+resist with 2 · 30 = 60 N·m/rad, and under the paper's domain randomization
+the robot falls in 0.6–1.1 s whatever the ankle gains (even kp 200 on ankles,
+hips and knees: 44 falls in 32 envs × 5 s). A policy must learn active
+balance before it can collect any task reward, and on two CPU cores a 30-min
+run (2.5 M steps) spent all of it falling.
+
+The remedy follows the virtual-assistant curriculum of Yu, Turk and Liu
+("Learning Symmetric and Low-Energy Locomotion", SIGGRAPH 2018): an external
+torque holds the base upright while the policy learns the task's motion, and
+fades as the policy succeeds. Here the fade is tied to each env's curriculum
+level (promoted on success, demoted on failure), so an env loses its help only
+by succeeding with it:
+
+    scale = clamp(1 - level / fade_level, 0, 1)
+    tau   = scale · (stiffness · (z_base × ẑ) - damping · ω_⊥)              (world frame)
+    F_xy  = scale · (-position_stiffness · (p_base - p_feet) - position_damping · (v_base - v_feet))
+
+``z_base × ẑ`` has magnitude sin(tilt) and turns the base's z axis toward
+vertical; ``ω_⊥`` is the base's angular velocity without its yaw part. A couple
+alone is not enough: it keeps the pelvis upright while the legs tip about the
+ankles and the hips flex (measured: 39 falls in 32 envs × 5 s with the couple
+alone). The horizontal spring pulls the base over the midpoint of the feet
+(p_feet, v_feet: the mean of the two foot bodies), so the robot can still walk,
+crouch and jump (no vertical force, yaw free). From ``fade_level`` up the robot
+is on its own; the sim-to-sim suite runs with the curriculum off (level 1), so
+evaluation and deploy never see the assist. The force is an applied force, so
+``SparsetravEnv.body_contact_force`` (contact = external − applied) is unchanged.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import torch
+
+
+@dataclass(frozen=True)
+class BalanceAssistConfig:
+    enabled: bool = False
+    stiffness: float = 400.0
+    """Upright stiffness at full assistance [N·m/rad]; above the ≈ 250 N·m/rad the ankle
+    PDs leave unopposed (module docstring)."""
+    damping: float = 60.0
+    """On the base's roll/pitch rate [N·m·s/rad]: ζ ≈ 0.5 for the whole robot's ≈ 24 kg·m²
+    about the ankles at the net stiffness."""
+    position_stiffness: float = 1000.0
+    """Horizontal spring from the base to the feet's midpoint [N/m]; above the m·g/h ≈ 515 N/m
+    at which the robot tips about its ankles."""
+    position_damping: float = 150.0
+    """On the base's horizontal velocity relative to the feet's mean [N·s/m]."""
+    fade_level: float = 0.5
+    """Curriculum level at which the assist reaches zero (linear from full at level 0)."""
+
+    def __post_init__(self) -> None:
+        for name in ("stiffness", "damping", "position_stiffness", "position_damping"):
+            if getattr(self, name) < 0:
+                raise ValueError(f"balance_assist.{name}={getattr(self, name)}: must be >= 0")
+        if not 0.0 < self.fade_level <= 1.0:
+            raise ValueError(f"balance_assist.fade_level={self.fade_level}: must be in (0, 1] "
+                             "(the curriculum level where the assist ends)")
+
+
+def quat_rotate(quat: torch.Tensor, vec: torch.Tensor) -> torch.Tensor:
+    """Rotate body-frame vectors (N, 3) into the world by unit quaternions (N, 4) (w, x, y, z)."""
+    w, xyz = quat[:, :1], quat[:, 1:]
+    t = 2.0 * torch.cross(xyz, vec, dim=1)
+    return vec + w * t + torch.cross(xyz, t, dim=1)
+
+
+class BalanceAssist:
+    """Computes and applies the fading upright couple; see the module docstring."""
+
+    def __init__(self, cfg: BalanceAssistConfig, base_body: int, foot_bodies: torch.Tensor
+                 ) -> None:
+        self.cfg, self.base, self.feet = cfg, base_body, foot_bodies
+
+    def scale(self, levels: torch.Tensor) -> torch.Tensor:
+        """(N,) assistance in [0, 1] for curriculum levels (N,)."""
+        if not self.cfg.enabled:
+            return torch.zeros_like(levels)
+        return (1.0 - levels / self.cfg.fade_level).clamp(0.0, 1.0)
+
+    def torque(self, base_quat: torch.Tensor, ang_vel_body: torch.Tensor,
+               levels: torch.Tensor) -> torch.Tensor:
+        """(N, 3) world-frame couple [N·m] from the base quaternion (N, 4), its body-frame
+        angular velocity (N, 3) (a free joint's qvel[3:6]) and the levels (N,)."""
+        n = base_quat.shape[0]
+        up = torch.zeros(n, 3, dtype=base_quat.dtype, device=base_quat.device)
+        up[:, 2] = 1.0
+        z_base = quat_rotate(base_quat, up)
+        omega = quat_rotate(base_quat, ang_vel_body)
+        omega_perp = omega - (omega * up).sum(dim=1, keepdim=True) * up
+        tau = self.cfg.stiffness * torch.cross(z_base, up, dim=1) - self.cfg.damping * omega_perp
+        return self.scale(levels)[:, None].to(tau.dtype) * tau
+
+    def force(self, base_pos: torch.Tensor, base_vel: torch.Tensor, feet_pos: torch.Tensor,
+              feet_vel: torch.Tensor, levels: torch.Tensor) -> torch.Tensor:
+        """(N, 3) world-frame force [N], horizontal only, from the base position and velocity
+        (N, 3) and the foot bodies' positions and velocities (N, F, 3)."""
+        c = self.cfg
+        f = (-c.position_stiffness * (base_pos - feet_pos.mean(dim=1))
+             - c.position_damping * (base_vel - feet_vel.mean(dim=1)))
+        f[:, 2] = 0.0
+        return self.scale(levels)[:, None].to(f.dtype) * f
+
+    def apply(self, env) -> None:
+        """Write the wrench into the base's ``xfrc_applied`` (held over the substeps)."""
+        if not self.cfg.enabled:
+            return
+        b, levels = env.backend, env.curriculum.levels
+        b.xfrc_applied[:, self.base, 3:] = self.torque(b.qpos[:, 3:7], b.qvel[:, 3:6], levels)
+        b.xfrc_applied[:, self.base, :3] = self.force(
+            b.xpos[:, self.base], b.qvel[:, :3], b.xpos[:, self.feet],
+            env.body_lin_vel[:, self.feet], levels)
