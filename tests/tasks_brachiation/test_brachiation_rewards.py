@@ -252,3 +252,23 @@ def test_jump_down_release_clearance_pulls_the_hooks_off_before_the_release(jump
     assert task.release_clearance_reward(env)[0].item() == 1.0  # saturates
     task.released[:] = True
     assert (task.release_clearance_reward(env) == 0).all()  # done once released
+
+
+def test_jump_down_release_turn_pays_the_forearm_roll_that_frees_the_hook(jump_down):
+    env, task = jump_down, jump_down.task
+    task.goal.trigger[:] = torch.tensor([True, False])
+    task.released[:] = False
+    task.observe(env)
+    hanging = task.release_turn_reward(env)
+    assert hanging[0].item() < 0.01  # plates in the swing plane: normal along the bar
+    assert hanging[1].item() == 0.0  # no trigger yet
+    q = env.backend.qpos.clone()
+    names = env.pipeline.joints.names
+    for joint in ("J17_ELBOW_YAW_L", "J22_ELBOW_YAW_R"):  # the paper's release turn
+        q[:, 7 + names.index(joint)] += math.pi / 2
+    env.backend.set_state(None, q, torch.zeros_like(env.backend.qvel))
+    task.observe(env)
+    # Edge-on up to the roll axis' 12.9 deg tilt from the forearm (facts, axis_tilts_deg).
+    assert task.release_turn_reward(env)[0].item() > 0.95
+    task.released[:] = True
+    assert (task.release_turn_reward(env) == 0).all()  # done once released

@@ -39,6 +39,8 @@ from dataclasses import dataclass
 
 import torch
 
+from sparsetrav.core.env.proprio import quat_rotate
+
 
 @dataclass(frozen=True)
 class BalanceAssistConfig:
@@ -64,13 +66,6 @@ class BalanceAssistConfig:
         if not 0.0 < self.fade_level <= 1.0:
             raise ValueError(f"balance_assist.fade_level={self.fade_level}: must be in (0, 1] "
                              "(the curriculum level where the assist ends)")
-
-
-def quat_rotate(quat: torch.Tensor, vec: torch.Tensor) -> torch.Tensor:
-    """Rotate body-frame vectors (N, 3) into the world by unit quaternions (N, 4) (w, x, y, z)."""
-    w, xyz = quat[:, :1], quat[:, 1:]
-    t = 2.0 * torch.cross(xyz, vec, dim=1)
-    return vec + w * t + torch.cross(xyz, t, dim=1)
 
 
 class BalanceAssist:

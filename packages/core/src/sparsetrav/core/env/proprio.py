@@ -20,6 +20,13 @@ def quat_rotate_inverse(quat: torch.Tensor, vec: torch.Tensor) -> torch.Tensor:
     return vec - w * t + torch.cross(xyz, t, dim=1)
 
 
+def quat_rotate(quat: torch.Tensor, vec: torch.Tensor) -> torch.Tensor:
+    """Rotate frame vectors (..., 3) into the world by unit quaternions (..., 4) (w, x, y, z)."""
+    w, xyz = quat[..., :1], quat[..., 1:]
+    t = 2.0 * torch.cross(xyz, vec, dim=-1)
+    return vec + w * t + torch.cross(xyz, t, dim=-1)
+
+
 def projected_gravity(base_quat: torch.Tensor) -> torch.Tensor:
     down = torch.zeros(base_quat.shape[0], 3, dtype=base_quat.dtype)
     down[:, 2] = -1.0

@@ -37,6 +37,13 @@ term (weight, per second × dt or per event): definition
   gradient toward unhooking. Passive hooks only come off a bar by a deliberate
   lift; with landing paid only after the release, a run resumed from the
   standing-hooked policy (see below) found no release in 190 iterations.
+- release_turn (2, × dt; NOT in the paper's table): after the trigger and until
+  the release, mean over hooks of 1 − |n_plate · a_bar|, the hook plate's normal
+  against the axis of the bar it is nearest (0 while the plate hangs in the
+  swing plane, 1 edge-on). The paper's hook releases by turning the forearm
+  roll ("rotating the hook out of the bar plane"), a 90° turn, i.e. an action
+  of ≈ 6 at ``action_scale`` 0.25: random search at the initial std never gets
+  there, and no other term pays for the turn before the bar slides out.
 - fall (−200, per event; NOT in the paper's table): 1 on the step the base drops
   below ``fall_height`` (as ducking's −200 and our jump-up/brachiate terms: a
   fall must cost more than the limit terms an episode would still pay).
@@ -57,6 +64,7 @@ from dataclasses import dataclass, field
 import torch
 
 from sparsetrav.core.env import BalanceAssistConfig, RewardTerm
+from sparsetrav.core.env.proprio import quat_rotate
 from sparsetrav.tasks.brachiation.base import LadderTask, LadderTaskConfig
 from sparsetrav.tasks.brachiation.geometry import uprightness, yaw
 
@@ -87,6 +95,7 @@ class JumpDownConfig(LadderTaskConfig):
     stable_landing: float = 100.0
     out_of_bounds_penalty: float = -200.0
     release_clearance: float = 2.0
+    release_turn: float = 2.0
     release_clearance_m: float = 0.15
     """Hook-to-bar clearance [m] at which the release_clearance term saturates."""
 
@@ -170,6 +179,17 @@ class JumpDown(LadderTask):
         free = (gap / self.config.release_clearance_m).clamp(0.0, 1.0).mean(dim=1)
         return free * (self.goal.trigger & ~self.released)
 
+    def release_turn_reward(self, env) -> torch.Tensor:
+        c = self.contacts
+        hooks = env.ids.hand_bodies
+        normal = torch.zeros(env.num_envs, len(hooks), 3, dtype=torch.float64)
+        normal[..., 1] = 1.0  # the hook bodies' y axis is the plate normal (robot model)
+        normal = quat_rotate(env.backend.xquat[:, hooks], normal)
+        ends = self.ladder.of_env("endpoints")[torch.arange(env.num_envs)[:, None], c.hand_bar]
+        axis = torch.nn.functional.normalize(ends[..., 1, :] - ends[..., 0, :], dim=-1)
+        turned = (1.0 - (normal * axis).sum(dim=-1).abs()).mean(dim=1)
+        return turned * (self.goal.trigger & ~self.released)
+
     def bar_contact_after_release_reward(self, env) -> torch.Tensor:
         return (self.contacts.hand_contact.sum(dim=1) * self.released).double()
 
@@ -202,6 +222,7 @@ class JumpDown(LadderTask):
             RewardTerm("heading", self.heading_reward, c.heading),
             RewardTerm("release_clearance", self.release_clearance_reward,
                        c.release_clearance),
+            RewardTerm("release_turn", self.release_turn_reward, c.release_turn),
             RewardTerm("stable_landing", self.stable_landing_reward, c.stable_landing,
                        dt_scaled=False),
             RewardTerm("out_of_bounds", self.out_of_bounds_reward, c.out_of_bounds_penalty,
