@@ -260,7 +260,7 @@ def test_jump_down_release_turn_pays_the_forearm_roll_that_frees_the_hook(jump_d
     task.released[:] = False
     task.observe(env)
     hanging = task.release_turn_reward(env)
-    assert hanging[0].item() < 0.01  # plates in the swing plane: normal along the bar
+    assert hanging[0].item() < 0.06  # plates in the swing plane (< 5 deg): normal along the bar
     assert hanging[1].item() == 0.0  # no trigger yet
     q = env.backend.qpos.clone()
     names = env.pipeline.joints.names
@@ -269,6 +269,6 @@ def test_jump_down_release_turn_pays_the_forearm_roll_that_frees_the_hook(jump_d
     env.backend.set_state(None, q, torch.zeros_like(env.backend.qvel))
     task.observe(env)
     # Edge-on up to the roll axis' 12.9 deg tilt from the forearm (facts, axis_tilts_deg).
-    assert task.release_turn_reward(env)[0].item() > 0.95
+    assert task.release_turn_reward(env)[0].item() > 0.85
     task.released[:] = True
     assert (task.release_turn_reward(env) == 0).all()  # done once released

@@ -38,9 +38,10 @@ term (weight, per second × dt or per event): definition
   lift; with landing paid only after the release, a run resumed from the
   standing-hooked policy (see below) found no release in 190 iterations.
 - release_turn (2, × dt; NOT in the paper's table): after the trigger and until
-  the release, mean over hooks of 1 − |n_plate · a_bar|, the hook plate's normal
-  against the axis of the bar it is nearest (0 while the plate hangs in the
-  swing plane, 1 edge-on). The paper's hook releases by turning the forearm
+  the release, mean over hooks of acos(|n_plate · a_bar|) / 90°, the angle of
+  the hook plate's normal to the axis of the bar it is nearest (0 while the
+  plate hangs in the swing plane, 1 edge-on; linear in the angle so that small
+  exploratory turns already pay). The paper's hook releases by turning the forearm
   roll ("rotating the hook out of the bar plane"), a 90° turn, i.e. an action
   of ≈ 6 at ``action_scale`` 0.25: random search at the initial std never gets
   there, and no other term pays for the turn before the bar slides out.
@@ -59,6 +60,7 @@ there (feet down, upright, at standing height, hooks on: 0 % stable landings). F
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import torch
@@ -187,7 +189,9 @@ class JumpDown(LadderTask):
         normal = quat_rotate(env.backend.xquat[:, hooks], normal)
         ends = self.ladder.of_env("endpoints")[torch.arange(env.num_envs)[:, None], c.hand_bar]
         axis = torch.nn.functional.normalize(ends[..., 1, :] - ends[..., 0, :], dim=-1)
-        turned = (1.0 - (normal * axis).sum(dim=-1).abs()).mean(dim=1)
+        # Linear in the turn angle: 1 - |cos| would be flat (θ²/2) where exploration starts.
+        cos = (normal * axis).sum(dim=-1).abs().clamp(0.0, 1.0)
+        turned = (torch.acos(cos) / (0.5 * math.pi)).mean(dim=1)
         return turned * (self.goal.trigger & ~self.released)
 
     def bar_contact_after_release_reward(self, env) -> torch.Tensor:
