@@ -105,12 +105,13 @@ def test_teacher_actions_are_mapped_to_the_students_joint_targets():
     from sparsetrav.core.learn.action_space import ActionSpace
 
     joints = ("a", "b", "c", "d")
-    teacher = ActionSpace(joints, (0.0, -1.2, 1.8, 0.5), 0.25)  # e.g. tucked legs
+    # e.g. tucked legs, and a per-joint scale on the last joint (a forearm roll)
+    teacher = ActionSpace(joints, (0.0, -1.2, 1.8, 0.5), (0.25, 0.25, 0.25, 1.0))
     student = ActionSpace(joints, (0.0, 0.0, 0.0, 0.5), 0.5)
     actions = torch.tensor([[1.0, -2.0, 0.0, 3.0], [0.0, 0.0, 0.0, 0.0]])
     mapped = teacher.to(student, actions)
-    targets_t = torch.tensor(teacher.offset) + teacher.scale * actions
-    targets_s = torch.tensor(student.offset) + student.scale * mapped
+    targets_t = torch.tensor(teacher.offset) + torch.tensor(teacher.scale) * actions
+    targets_s = torch.tensor(student.offset) + torch.tensor(student.scale) * mapped
     assert torch.allclose(targets_t, targets_s, atol=1e-6)
     assert mapped[1].tolist() == pytest.approx([0.0, -2.4, 3.6, 0.0])
 

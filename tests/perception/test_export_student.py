@@ -102,7 +102,7 @@ def test_metadata_round_trip_and_content(exported, env):
     assert len(meta.action_joints) == 23 and "J23_HEAD_YAW" not in meta.action_joints
     np.testing.assert_allclose(meta.action_offset, env.action_offset.numpy())
     np.testing.assert_allclose(meta.kp, env.pipeline.joints.kp.numpy())
-    assert meta.action_scale == env.task.config.action_scale
+    assert meta.action_scale == tuple(env.action_scale.tolist())
     assert meta.control_rate_hz == pytest.approx(50.0)
     obs = meta.observation
     assert obs["groups"] == {"proprio": [300], "command": [3], "lidar": [36, 35, 4]}

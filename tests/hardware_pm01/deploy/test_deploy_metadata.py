@@ -47,7 +47,8 @@ def test_different_gains_or_default_pose_are_refused(meta, robot, field, index, 
 
 
 def test_other_layout_mismatches_are_refused(meta, robot):
-    held = dataclasses.replace(meta, action_joints=meta.action_joints[:-1])
+    held = dataclasses.replace(meta, action_joints=meta.action_joints[:-1],
+                               action_scale=meta.action_scale[:-1])
     with pytest.raises(MetadataError, match="action_joints"):
         check_policy_fits_robot(held, robot)
     rate = dataclasses.replace(meta, control_rate_hz=100.0)

@@ -89,7 +89,8 @@ def test_cli_sim_deploy_writes_a_closed_bag_with_every_topic(exported, tmp_path)
     assert len(log.t) == 50 and len(log.cmd_t) == 50 and log.q.shape == (50, 24)
     assert len(log.lidar_t) == 10 and log.pose_pos.shape == (10, 3)
     assert np.isfinite(log.voltage).all() and len(log.imu_t) == 50
-    assert log.config["action_scale"] == 0.25 and log.config["model_version"]
+    assert sorted(log.config["action_scale"]) == [0.25] * 21 + [1.0] * 2  # forearm rolls 1.0
+    assert log.config["model_version"]
     events = [json.loads(x) for x in (out / "events.jsonl").read_text().splitlines()]
     assert [e["fault"] for e in events][-1] == "operator_stop"
 

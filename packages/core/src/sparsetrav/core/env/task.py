@@ -25,6 +25,8 @@ class TaskConfig:
     robot: str = "pm01"  # registered robot
     episode_length_s: float = 10.0  # time-out [s]
     action_scale: float = 0.25  # joint target = default + scale * action [rad]
+    # Per-joint exceptions to action_scale, "JOINT_NAME=SCALE" entries (env.action_scale).
+    joint_action_scale: tuple[str, ...] = ()
     history_length: int = 4  # proprio frames in the student observation
     terrain_variants: int = 32  # per-env terrain pool size
     lidar: bool = True  # attach a lidar to the observations (group "lidar")

@@ -22,6 +22,7 @@ from tensordict import TensorDict
 
 from sparsetrav.core.actuation import ActuationPipeline
 from sparsetrav.core.config import apply_overrides
+from sparsetrav.core.env.action_scale import action_scales
 from sparsetrav.core.env.balance_assist import BalanceAssist
 from sparsetrav.core.env.base_rewards import BaseRewardConfig, base_reward_terms
 from sparsetrav.core.env.curriculum import CurriculumConfig, LevelCurriculum
@@ -102,6 +103,11 @@ class SparsetravEnv(VecEnv):
         self.episode_length_buf = torch.zeros(self.num_envs, dtype=torch.long)
         self._resolve_ids()
         self.num_actions = len(self.ids.action_joints)
+        names = self.pipeline.joints.names
+        # (A,) [rad per unit of action], in action order.
+        self.action_scale = action_scales(
+            task.config.action_scale, task.config.joint_action_scale,
+            [names[i] for i in self.ids.action_joints.tolist()]).to(self.device)
         self.actions = torch.zeros(self.num_envs, self.num_actions, dtype=torch.float64)
         self.targets = self.pipeline.joints.default_pos.expand(self.num_envs, -1).clone()
         # Joint targets at zero action, (J,) [rad]: the robot's default pose unless the
@@ -201,9 +207,8 @@ class SparsetravEnv(VecEnv):
     def _step(self, actions: torch.Tensor):
         self.actions = actions.detach().to(self.device, torch.float64).clamp(-ACTION_CLIP,
                                                                              ACTION_CLIP)
-        scale = self.task.config.action_scale
         self.targets[:, self.ids.action_joints] = (
-            self.action_offset[self.ids.action_joints] + scale * self.actions)
+            self.action_offset[self.ids.action_joints] + self.action_scale * self.actions)
         self.task.pre_physics(self)
         if self.env_cfg.randomization.enabled:
             # Before physics, so the wrench in xfrc_applied is the one the step felt

@@ -1,6 +1,6 @@
 """A policy's action space: which joints its actions drive and how they become targets.
 
-target_j = offset_j + scale · action_j for the action joints (the env's rule).
+target_j = offset_j + scale_j · action_j for the action joints (the env's rule).
 Teachers of different tasks may use different offsets (jump-up stands at zero
 action, the hanging tasks tuck the legs), so a teacher's actions are mapped
 into the student's space before they serve as labels: the same joint targets,
@@ -25,8 +25,19 @@ class ActionSpace:
     """Names of the action joints, in action order."""
     offset: tuple[float, ...]
     """Joint targets at zero action [rad], one per action joint."""
-    scale: float
-    """Radians of target per unit of action."""
+    scale: tuple[float, ...]
+    """Radians of target per unit of action, one per action joint (runs written before
+    per-joint scales stored one float: :meth:`load` repeats it)."""
+
+    def __post_init__(self) -> None:
+        scale = self.scale
+        if isinstance(scale, int | float):
+            scale = (float(scale),) * len(self.joints)
+        scale = tuple(float(v) for v in scale)
+        if len(scale) != len(self.joints) or len(self.offset) != len(self.joints):
+            raise ValueError(f"ActionSpace: {len(self.joints)} joints but {len(self.offset)} "
+                             f"offsets and {len(scale)} scales; give one of each per joint")
+        object.__setattr__(self, "scale", scale)
 
     @classmethod
     def of_env(cls, env) -> ActionSpace:
@@ -34,12 +45,12 @@ class ActionSpace:
         names = env.pipeline.joints.names
         return cls(tuple(names[int(i)] for i in idx),
                    tuple(float(v) for v in env.action_offset[idx]),
-                   float(env.task.config.action_scale))
+                   tuple(float(v) for v in env.action_scale))
 
     def save(self, run_dir: pathlib.Path) -> pathlib.Path:
         path = pathlib.Path(run_dir) / ACTION_SPACE_FILE
         path.write_text(json.dumps({"joints": list(self.joints), "offset": list(self.offset),
-                                    "scale": self.scale}, indent=1))
+                                    "scale": list(self.scale)}, indent=1))
         return path
 
     @classmethod
@@ -49,7 +60,9 @@ class ActionSpace:
         if not path.is_file():
             return None
         raw = json.loads(path.read_text())
-        return cls(tuple(raw["joints"]), tuple(raw["offset"]), float(raw["scale"]))
+        scale = raw["scale"]
+        return cls(tuple(raw["joints"]), tuple(raw["offset"]),
+                   tuple(scale) if isinstance(scale, list) else float(scale))
 
     def to(self, other: ActionSpace, actions: torch.Tensor) -> torch.Tensor:
         """``actions`` (N, A) of this space as the actions of ``other`` (same targets)."""
@@ -58,4 +71,6 @@ class ActionSpace:
                              f"{list(other.joints)}; teacher and student need the same robot")
         src = torch.tensor(self.offset, dtype=actions.dtype)
         dst = torch.tensor(other.offset, dtype=actions.dtype)
-        return (src - dst + self.scale * actions) / other.scale
+        src_scale = torch.tensor(self.scale, dtype=actions.dtype)
+        dst_scale = torch.tensor(other.scale, dtype=actions.dtype)
+        return (src - dst + src_scale * actions) / dst_scale

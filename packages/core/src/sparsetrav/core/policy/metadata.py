@@ -9,7 +9,9 @@ the package that trained it:
   joints the action vector drives, in action order);
 * PD gains ``kp`` [N·m/rad], ``kd`` [N·m·s/rad], ``default_pos`` [rad] and
   ``action_offset`` [rad] (joint targets at zero action), each (J,);
-  target = action_offset + action_scale · clip(action, ±action_clip);
+  target = action_offset + action_scale · clip(action, ±action_clip), with
+  ``action_scale`` one value per action joint (A,) [rad per unit of action];
+  files written before per-joint scales hold one float, read as A copies;
 * ``observation``: the groups the policy reads and their per-env shapes, the
   order of the 1D input (``input_order``), the proprio frame's fields
   (``proprio_frame``, ``history`` frames oldest first) and the command fields;
@@ -50,7 +52,7 @@ class PolicyMetadata:
     kd: tuple[float, ...]
     default_pos: tuple[float, ...]
     action_offset: tuple[float, ...]
-    action_scale: float
+    action_scale: tuple[float, ...]
     action_clip: float
     control_rate_hz: float
     observation: dict[str, Any]
@@ -70,6 +72,14 @@ class PolicyMetadata:
             if len(getattr(self, name)) != j:
                 raise MetadataError(f"metadata.{name} has {len(getattr(self, name))} entries "
                                     f"but joint_names has {j}; write one value per joint")
+        scale = self.action_scale
+        if isinstance(scale, int | float):
+            scale = (float(scale),) * len(self.action_joints)
+        object.__setattr__(self, "action_scale", tuple(float(v) for v in scale))
+        if len(self.action_scale) != len(self.action_joints):
+            raise MetadataError(f"metadata.action_scale has {len(self.action_scale)} entries but "
+                                f"action_joints has {len(self.action_joints)}; write one per "
+                                "action joint (or one float for all)")
         unknown = [n for n in (*self.held_joints, *self.action_joints)
                    if n not in self.joint_names]
         if unknown:
@@ -216,7 +226,7 @@ def metadata_from_env(env, recurrent: dict[str, Any], *, policy: str = "",
         action_joints=tuple(names[i] for i in env.ids.action_joints.tolist()),
         kp=floats(joints.kp), kd=floats(joints.kd), default_pos=floats(joints.default_pos),
         action_offset=floats(env.action_offset),
-        action_scale=float(env.task.config.action_scale), action_clip=float(ACTION_CLIP),
+        action_scale=floats(env.action_scale), action_clip=float(ACTION_CLIP),
         control_rate_hz=1.0 / env.dt,
         observation=observation_layout(env, input_order, lidar_group),
         lidar=lidar_block(env, lidar_group) if lidar_group else None,
@@ -242,9 +252,10 @@ def check_compatible(meta: PolicyMetadata, env) -> None:
         raise MetadataError(f"metadata.control_rate_hz={meta.control_rate_hz} but the env runs "
                             f"at {other.control_rate_hz} Hz; keep sim.dt * sim.substeps equal "
                             "to the training control period")
-    if abs(meta.action_scale - other.action_scale) > 1e-9:
-        raise MetadataError(f"metadata.action_scale={meta.action_scale} but the env's task uses "
-                            f"{other.action_scale}; set task.action_scale={meta.action_scale}")
+    if max(abs(a - b) for a, b in zip(meta.action_scale, other.action_scale, strict=True)) > 1e-9:
+        raise MetadataError(f"metadata.action_scale={list(meta.action_scale)} but the env's task "
+                            f"uses {list(other.action_scale)}; set task.action_scale and "
+                            "task.joint_action_scale as the policy was trained")
     err = max((abs(a - b) for a, b in zip(meta.action_offset, other.action_offset, strict=True)),
               default=0.0)
     if err > 1e-4:

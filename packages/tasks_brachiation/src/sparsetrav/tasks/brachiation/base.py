@@ -50,6 +50,10 @@ class LadderTaskConfig(TaskConfig):
     lidar_overrides: tuple[str, ...] = ("scan.keep_top_elevations=35",)
     ladder: LadderConfig = field(default_factory=LadderConfig)
     nominal: NominalPoseConfig = field(default_factory=NominalPoseConfig)
+    # The forearm rolls turn the hooks off a bar (paper: release by wrist yaw, a 90° turn):
+    # 1 rad per unit of action puts a release within reach of exploration
+    # (``core.env.action_scale``); the other joints keep ``action_scale``.
+    joint_action_scale: tuple[str, ...] = ("J17_ELBOW_YAW_L=1.0", "J22_ELBOW_YAW_R=1.0")
     terrain_levels: int = 4
     """Distinct curriculum levels among the ``terrain_variants`` (``ladder_scene``)."""
     grasp_radius: float = 0.05

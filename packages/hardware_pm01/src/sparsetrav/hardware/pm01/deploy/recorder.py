@@ -92,7 +92,7 @@ class Recorder:
             "joint_names": list(robot.joint_names), "held_joints": list(robot.held_joints),
             "kp": np.asarray(meta.kp).tolist(), "kd": np.asarray(meta.kd).tolist(),
             "default_pos": np.asarray(robot.default_pos).tolist(),
-            "action_offset": list(meta.action_offset), "action_scale": meta.action_scale,
+            "action_offset": list(meta.action_offset), "action_scale": list(meta.action_scale),
             "pos_lower": np.asarray(robot.pos_lower).tolist(),
             "pos_upper": np.asarray(robot.pos_upper).tolist(),
             "control_rate_hz": robot.control_rate_hz, "lidar": asdict(robot.lidar),

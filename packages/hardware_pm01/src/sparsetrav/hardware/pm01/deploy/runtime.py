@@ -9,7 +9,7 @@ One tick (:meth:`DeployRuntime.tick`):
    margin, battery, lidar age, the robot's own damping);
 4. running: observation (the env's code, see :mod:`.observation`), one
    explicit-state student step, NaN check of the action, targets =
-   ``action_offset + action_scale · clip(action, ±action_clip)`` clipped to
+   ``action_offset + action_scale · clip(action, ±action_clip)`` (per action joint) clipped to
    the soft joint band, sent with the metadata's kp/kd;
 5. deadline: the state-to-command time (tick start to command ready) is
    checked against ``deadline_s``; too many misses in a row → damping;
@@ -101,6 +101,7 @@ class DeployRuntime:
         names = list(meta.joint_names)
         self.action_ids = np.array([names.index(n) for n in meta.action_joints])
         self.offset = np.asarray(meta.action_offset, dtype=np.float64)
+        self.action_scale = np.asarray(meta.action_scale, dtype=np.float64)  # (A,)
         self.kp = np.asarray(meta.kp, dtype=np.float64)
         self.kd = np.asarray(meta.kd, dtype=np.float64)
         self.damping_kd = np.full(robot.num_joints, cfg.supervisor.damping_kd)
@@ -283,7 +284,7 @@ class DeployRuntime:
                          meta.action_clip)
         self.builder.set_last_action(action)
         target = self.offset.copy()  # held joints stay at their offset (the env's targets)
-        target[self.action_ids] += meta.action_scale * action
+        target[self.action_ids] += self.action_scale * action
         return self._command(CommandMode.PD, target, self.kp, self.kd, state.seq)
 
     def _damping(self) -> JointCommand:
