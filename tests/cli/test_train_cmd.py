@@ -42,3 +42,21 @@ def test_train_bad_override_names_the_key(tmp_path):
                                       "--set", "ppo.learning_rat=1e-3"])
     assert result.exit_code != 0
     assert "learning_rate" in result.output
+
+
+def test_resume_takes_ppo_overrides_and_refuses_others(tmp_path):
+    runner = CliRunner()
+    result = runner.invoke(cli, ["train", "jump_down", "--iterations", "2", "--runs",
+                                 str(tmp_path), *TINY])
+    assert result.exit_code == 0, result.output
+    (run,) = tmp_path.iterdir()
+    result = runner.invoke(cli, ["train", "jump_down", "--iterations", "3", "--resume", str(run),
+                                 "--set", "ppo.learning_rate=1e-4"])
+    assert result.exit_code == 0, result.output
+    assert load_yaml(TrainConfig, run / "config.yaml").ppo.learning_rate == 1e-4
+    rows = list(csv.DictReader((run / "terms.csv").open()))
+    assert float(rows[-1]["learning_rate"]) == 1e-4 and float(rows[0]["learning_rate"]) == 3e-4
+    result = runner.invoke(cli, ["train", "jump_down", "--iterations", "4", "--resume", str(run),
+                                 "--set", "num_envs=4"])
+    assert result.exit_code != 0
+    assert "num_envs" in result.output and "only ppo.*" in result.output

@@ -50,8 +50,7 @@ def rollout_cmd(task: str, num_envs: int, steps: int, actions: str,
             from sparsetrav.core.learn.train_config import TrainConfig
 
             run = load_yaml(TrainConfig, teacher / "config.yaml")
-            trained = ([f"task.{o}" for o in run.task_overrides]
-                       + [f"env.{o}" for o in run.env_overrides])
+            trained = run.env_overrides_for_make_env()
             actions = "policy"
         environment = make_env(task, num_envs, [*trained, *overrides, f"env.seed={seed}"])
         if teacher is not None:

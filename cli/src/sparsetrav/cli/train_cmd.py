@@ -24,7 +24,8 @@ from sparsetrav.core.plugins import PluginError
               show_default=True, help="Where new run folders go.")
 @click.option("--set", "overrides", multiple=True, metavar="KEY=VALUE",
               help="TrainConfig field, e.g. ppo.learning_rate=3e-4 or "
-                   "task_overrides=[lidar=false,episode_length_s=8]. Repeatable.")
+                   "task_overrides=[lidar=false,episode_length_s=8]. Repeatable. With "
+                   "--resume, only ppo.* fields (e.g. a new learning rate).")
 @click.option("--model-extension", type=click.Path(dir_okay=False, path_type=pathlib.Path),
               default=None, help="A `sparsetrav sysid` fitted.yaml applied to the simulator.")
 def train(task: str, num_envs: int, iterations: int | None, seed: int, resume: pathlib.Path | None,
@@ -51,7 +52,8 @@ def train(task: str, num_envs: int, iterations: int | None, seed: int, resume: p
             load_extension(model_extension)  # fail before training starts, naming the problem
             cfg = dataclasses.replace(cfg, env_overrides=(
                 *cfg.env_overrides, f"model_extension={model_extension}"))
-        summary = train_teacher(cfg, runs, resume=resume, total_iterations=iterations)
+        summary = train_teacher(cfg, runs, resume=resume, total_iterations=iterations,
+                                resume_overrides=overrides if resume is not None else ())
     except (PluginError, ConfigError, ValueError, FileNotFoundError) as exc:
         raise click.ClickException(str(exc)) from exc
     if summary.get("rank", 0) != 0:

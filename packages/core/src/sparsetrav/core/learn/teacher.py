@@ -21,7 +21,7 @@ import warnings
 import numpy as np
 import torch
 
-from sparsetrav.core.config import load_yaml, save_yaml
+from sparsetrav.core.config import ConfigError, apply_overrides, load_yaml, save_yaml
 from sparsetrav.core.env.factory import make_env
 from sparsetrav.core.learn.action_space import ActionSpace
 from sparsetrav.core.learn.distributed import DistributedCurveRunner, RankInfo, finish, rank_config
@@ -57,10 +57,14 @@ def new_run_dir(root: pathlib.Path, task: str) -> pathlib.Path:
 
 def train_teacher(cfg: TrainConfig, runs_root: pathlib.Path = pathlib.Path("runs"),
                   resume: pathlib.Path | None = None, progress: bool = True,
-                  total_iterations: int | None = None) -> dict:
+                  total_iterations: int | None = None,
+                  resume_overrides: tuple[str, ...] = ()) -> dict:
     """Train (or resume) and return a summary with the run folder and the curve.
 
-    ``total_iterations`` (resume only) replaces the run's planned total. Under
+    ``total_iterations`` (resume only) replaces the run's planned total;
+    ``resume_overrides`` (resume only) change PPO settings of the saved config
+    (``ppo.learning_rate=1e-4``), the only fields that may change without changing
+    what the checkpoint's networks see; the run's ``config.yaml`` records them. Under
     torchrun, only rank 0 creates and writes the run folder; the summary says
     which rank returned it.
     """
@@ -70,6 +74,7 @@ def train_teacher(cfg: TrainConfig, runs_root: pathlib.Path = pathlib.Path("runs
         saved = load_yaml(TrainConfig, run_dir / "config.yaml")
         cfg = type(cfg)(**{**saved.__dict__,
                            "iterations": total_iterations or saved.iterations})
+        cfg = apply_resume_overrides(cfg, resume_overrides, run_dir)
         checkpoint = latest_checkpoint(run_dir)
         if checkpoint is None:
             raise FileNotFoundError(f"--resume {run_dir}: no model_<it>.pt checkpoint in it")
@@ -91,12 +96,23 @@ def train_teacher(cfg: TrainConfig, runs_root: pathlib.Path = pathlib.Path("runs
             finish(info)
 
 
+def apply_resume_overrides(cfg: TrainConfig, overrides: tuple[str, ...],
+                           run_dir: pathlib.Path) -> TrainConfig:
+    """``cfg`` with ``ppo.*`` overrides applied; any other field is refused, naming it."""
+    others = [o for o in overrides if not o.strip().startswith("ppo.")]
+    if others:
+        raise ConfigError(others[0].partition("=")[0].strip(),
+                          "only ppo.* fields may change on --resume (the checkpoint's networks "
+                          "and env state were built from the rest); start a new run, or edit "
+                          f"{run_dir / 'config.yaml'} knowingly")
+    return apply_overrides(cfg, overrides) if overrides else cfg
+
+
 def _train(cfg: TrainConfig, info: RankInfo, run_dir: pathlib.Path | None,
            log_dir: pathlib.Path, checkpoint: pathlib.Path | None, progress: bool) -> dict:
     seed_everything(cfg.seed)
     env = make_env(cfg.task, cfg.num_envs,
-                   [f"task.{o}" for o in cfg.task_overrides]
-                   + [f"env.{o}" for o in cfg.env_overrides] + [f"env.seed={cfg.seed}"])
+                   [*cfg.env_overrides_for_make_env(), f"env.seed={cfg.seed}"])
     if env.device.type == "cuda":
         torch.cuda.set_device(env.device)  # bare "cuda" tensors of this rank go to its GPU
     if info.is_main:

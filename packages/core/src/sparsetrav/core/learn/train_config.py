@@ -63,6 +63,11 @@ class TrainConfig:
         if self.num_envs < 1 or self.iterations < 1 or self.num_steps_per_env < 1:
             raise ValueError("num_envs, iterations and num_steps_per_env must be >= 1")
 
+    def env_overrides_for_make_env(self) -> list[str]:
+        """The ``task.``/``env.`` overrides ``make_env`` takes to build this run's env."""
+        return ([f"task.{o}" for o in self.task_overrides]
+                + [f"env.{o}" for o in self.env_overrides])
+
     @classmethod
     def smoke(cls, obs_groups: tuple[str, ...] = ("proprio", "command", "privileged"),
               **fields) -> TrainConfig:
