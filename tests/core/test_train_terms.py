@@ -74,3 +74,24 @@ def test_resume_takes_the_learning_rate_of_the_config_under_a_fixed_schedule(tmp
     assert [r["iteration"] for r in rows] == [0, 1, 2]
     assert rows[0]["learning_rate"] == pytest.approx(1e-3)
     assert rows[2]["learning_rate"] == pytest.approx(3e-4)
+
+
+def test_an_interrupted_run_still_draws_its_curve(tmp_path, monkeypatch):
+    import pathlib
+
+    from sparsetrav.core.learn.distributed import DistributedCurveRunner
+
+    original = DistributedCurveRunner.learn
+
+    def learn_then_ctrl_c(self, num_learning_iterations, **kwargs):
+        original(self, num_learning_iterations=2, **kwargs)
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(DistributedCurveRunner, "learn", learn_then_ctrl_c)
+    cfg = TrainConfig(task="jump_down", num_envs=4, iterations=10, num_steps_per_env=8,
+                      task_overrides=("lidar=false", "terrain_variants=2",
+                                      "episode_length_s=0.2"))
+    summary = train_teacher(cfg, tmp_path, progress=False)
+    assert summary["interrupted"] and summary["iterations"] == 2
+    run = pathlib.Path(summary["run_dir"])
+    assert (run / "curve.png").stat().st_size > 1000 and (run / "terms.png").exists()

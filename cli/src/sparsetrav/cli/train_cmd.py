@@ -64,3 +64,7 @@ def train(task: str, num_envs: int, iterations: int | None, seed: int, resume: p
                f"curriculum {last.get('curriculum_level', float('nan')):.2f}")
     click.echo(f"run: {summary['run_dir']} (checkpoint {summary['checkpoint']}, "
                f"curve {summary['curve_png']})")
+    if summary.get("interrupted"):
+        click.echo(f"interrupted: go on with `sparsetrav train {task} --resume "
+                   f"{summary['run_dir']}` (from the checkpoint above)")
+        raise SystemExit(130)

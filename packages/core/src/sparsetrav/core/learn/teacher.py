@@ -138,12 +138,18 @@ def _train(cfg: TrainConfig, info: RankInfo, run_dir: pathlib.Path | None,
     if remaining <= 0:
         raise ValueError(f"--resume {run_dir}: the run already did {cfg.iterations} "
                          "iterations; pass --iterations N (the new total) to go on")
-    runner.learn(num_learning_iterations=remaining)
+    interrupted = False
+    try:
+        runner.learn(num_learning_iterations=remaining)
+    except KeyboardInterrupt:
+        # Ctrl-C (or `timeout -s INT`): the CSVs are on disk and the latest checkpoint
+        # stays the newest model_<it>.pt; draw the pictures the finished run would have.
+        interrupted = True
     runner.bar.close()
     summary = {"rank": info.rank, "world_size": info.world_size, "seed": cfg.seed,
                "device": str(env.device), "run_dir": str(run_dir) if run_dir else None,
                "iterations": len(runner.curve), "last": runner.curve[-1] if runner.curve else {},
-               "exact_resume": exact}
+               "exact_resume": exact, "interrupted": interrupted}
     if not info.is_main:
         return summary
     from sparsetrav.core.learn.plots import plot_curve, plot_terms
