@@ -4,13 +4,13 @@ iterations: 5000
 seed: 0
 num_steps_per_env: 24
 save_interval: 25
-ppo: {learning_rate: 0.001, num_learning_epochs: 5, num_mini_batches: 4, clip_param: 0.2, gamma: 0.99,
-  lam: 0.95, entropy_coef: 0.005, value_loss_coef: 1.0, max_grad_norm: 1.0, desired_kl: 0.01, schedule: adaptive}
+ppo: {learning_rate: 0.0003, num_learning_epochs: 5, num_mini_batches: 4, clip_param: 0.2, gamma: 0.99,
+  lam: 0.95, entropy_coef: 0.002, value_loss_coef: 1.0, max_grad_norm: 1.0, desired_kl: 0.01, schedule: fixed}
 policy:
   actor_hidden: [256, 128, 128]
   critic_hidden: [256, 128, 128]
   activation: elu
-  init_std: 1.0
+  init_std: 0.5
   obs_normalization: true
   obs_groups: [proprio, command, privileged]
 task_overrides: [lidar=false]

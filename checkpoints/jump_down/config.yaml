@@ -10,7 +10,7 @@ policy:
   actor_hidden: [256, 128, 128]
   critic_hidden: [256, 128, 128]
   activation: elu
-  init_std: 1.0
+  init_std: 0.5
   obs_normalization: true
   obs_groups: [proprio, command, privileged]
 task_overrides: [lidar=false]
