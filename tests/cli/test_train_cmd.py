@@ -15,12 +15,17 @@ TINY = ["--num-envs", "8", "--set", "num_steps_per_env=8", "--set",
         "task_overrides=[lidar=false, terrain_variants=2, episode_length_s=0.3]"]
 
 
-def test_train_writes_a_run_and_resumes_it(tmp_path):
-    runner = CliRunner()
-    result = runner.invoke(cli, ["train", "jump_down", "--iterations", "2", "--runs",
-                                 str(tmp_path), *TINY])
+def _tiny_run(tmp_path):
+    """A 2-iteration jump_down run through the CLI; its folder."""
+    result = CliRunner().invoke(cli, ["train", "jump_down", "--iterations", "2", "--runs",
+                                      str(tmp_path), *TINY])
     assert result.exit_code == 0, result.output
     (run,) = tmp_path.iterdir()
+    return run
+
+
+def test_train_writes_a_run_and_resumes_it(tmp_path):
+    runner, run = CliRunner(), _tiny_run(tmp_path)
     cfg = load_yaml(TrainConfig, run / "config.yaml")
     assert cfg.task == "jump_down" and cfg.num_envs == 8
     assert (run / "model_1.pt").exists() and (run / "curve.png").stat().st_size > 1000
@@ -45,11 +50,7 @@ def test_train_bad_override_names_the_key(tmp_path):
 
 
 def test_resume_takes_ppo_overrides_and_refuses_others(tmp_path):
-    runner = CliRunner()
-    result = runner.invoke(cli, ["train", "jump_down", "--iterations", "2", "--runs",
-                                 str(tmp_path), *TINY])
-    assert result.exit_code == 0, result.output
-    (run,) = tmp_path.iterdir()
+    runner, run = CliRunner(), _tiny_run(tmp_path)
     result = runner.invoke(cli, ["train", "jump_down", "--iterations", "3", "--resume", str(run),
                                  "--set", "ppo.learning_rate=1e-4"])
     assert result.exit_code == 0, result.output
