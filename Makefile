@@ -7,15 +7,19 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 export MUJOCO_GL ?= egl
+# mujoco_warp's compiled kernels (warp CPU device): ~95 CPU-s to build, reused by the next
+# `make test` (kept with the venv, so `make clean` drops it; a fresh clone pays it once).
+export WARP_CACHE_PATH ?= $(CURDIR)/$(VENV)/warp-cache
 
 INSTALL_INPUTS := requirements-dev.txt $(wildcard packages/*/pyproject.toml) cli/pyproject.toml \
                   $(wildcard tests/plugins/*/pyproject.toml)
 
-.PHONY: demo test bench lint format clean help
+.PHONY: demo test test-warp bench lint format clean help
 
 help:
 	@echo "make demo   - set up .venv and run the main job on built-in defaults"
-	@echo "make test   - set up .venv and run the whole test suite"
+	@echo "make test   - set up .venv and run the whole test suite (warp backend included)"
+	@echo "make test-warp - only the warp backend tests (warp CPU device)"
 	@echo "make bench  - run the benchmark suite (ratios against same-run references)"
 	@echo "make lint   - ruff"
 
@@ -30,8 +34,14 @@ $(STAMP): $(BIN)/python $(INSTALL_INPUTS)
 demo: $(STAMP)
 	$(BIN)/sparsetrav demo --out outputs/demo
 
+# The default pytest run leaves out `benchmark` and `warp`; `make test` adds the warp tests
+# (docs/warp_backend.md, "CI"). SPARSETRAV_REQUIRE_WARP: where the warp extra installs
+# mujoco-warp, a failing `import mujoco_warp` is an error, not a skip (tests/conftest.py).
 test: $(STAMP)
-	$(BIN)/python -m pytest -q
+	SPARSETRAV_REQUIRE_WARP=1 $(BIN)/python -m pytest -q -rs -m 'not benchmark'
+
+test-warp: $(STAMP)
+	SPARSETRAV_REQUIRE_WARP=1 $(BIN)/python -m pytest -q -rs -m warp
 
 bench: $(STAMP)
 	$(BIN)/python -m sparsetrav.core.bench.run --save-dir .benchmarks

@@ -56,14 +56,16 @@ def _record_default_device(task, seen: dict) -> None:
 
 # ducking (height map, overhead bars) and brachiate (hanging starts settled at
 # setup, ladder contacts); the other ladder tasks share brachiate's machinery
-# and the warp parity test runs all five. The warp case (opt-in, `-m warp`) checks
-# the backend's own buffers and mirrors too.
+# and the warp parity test runs all five. The warp case (marked `warp`: `make test`
+# runs it, a plain `pytest` does not) checks the backend's own buffers and mirrors too.
 @pytest.mark.parametrize(("task_name", "backend"), [
     ("ducking", "cpu"), ("brachiate", "cpu"),
     pytest.param("ducking", "warp", marks=pytest.mark.warp)])
 def test_every_env_tensor_lives_on_env_device(task_name, backend):
     if backend == "warp":
-        pytest.importorskip("mujoco_warp", reason="the warp backend is optional")
+        # ImportError too: installed but no working warp-lang build for this platform.
+        pytest.importorskip("mujoco_warp", exc_type=ImportError, reason="mujoco-warp unavailable "
+                            "(optional: pip install -e 'packages/core[warp]')")
     spec = get_registry().get("task", task_name)
     # Episodes of 3 control steps: the 4-step rollout goes through an auto-reset.
     task = spec.factory(spec.config(terrain_variants=2, episode_length_s=0.06))

@@ -1,9 +1,11 @@
 """The MuJoCo Warp backend on warp's CPU device against the CPU backend.
 
-Marked ``warp`` and left out of the default run: the first use compiles
-mujoco_warp's kernels (~65 CPU-seconds cold, 2.4 s from a warm cache; see
-docs/warp_backend.md for what the whole file costs).
-Run with ``pytest -m warp tests/core/test_warp_backend.py``.
+Marked ``warp``: a plain ``pytest`` leaves it out, ``make test`` (so CI) runs it, and
+``make test-warp`` runs only the warp tests. The first use compiles mujoco_warp's
+kernels (~95 CPU-seconds cold for all warp tests, ~2 s from a warm cache in
+``WARP_CACHE_PATH``; docs/warp_backend.md, "CI", has what the file costs).
+Without mujoco-warp (not installed, or no warp-lang wheel for the platform) the
+file skips with the reason.
 """
 
 from __future__ import annotations
@@ -11,8 +13,12 @@ from __future__ import annotations
 import pytest
 import torch
 
-pytest.importorskip("mujoco_warp", reason="mujoco-warp is not installed "
-                    "(pip install 'sparsetrav-core[warp]'); the warp backend is optional")
+try:
+    import mujoco_warp  # noqa: F401
+except Exception as exc:  # not installed, or no warp-lang build for this platform
+    pytest.skip(f"mujoco_warp unavailable ({type(exc).__name__}: {exc}); the warp backend is "
+                "optional: pip install -e 'packages/core[warp]' (Linux x86_64/aarch64, macOS "
+                "arm64, Windows x64)", allow_module_level=True)
 
 from sparsetrav.core.config import apply_overrides
 from sparsetrav.core.env import DomainRandomizationConfig, EnvConfig
@@ -26,8 +32,13 @@ pytestmark = pytest.mark.warp
 STEPS = 100
 # Per task: control steps between re-syncs of the warp state to the CPU state, and
 # the bound on max |qpos_cpu - qpos_warp| [m or rad] within a window (2 envs, seed 3,
-# DR on, actions 0.2·N(0, 1)). Ducking runs free (one window): float32 vs float64
-# only, measured 3.7e-6 over 100 steps. The ladder tasks cannot: mujoco_warp's
+# DR on, actions 0.2·N(0, 1)). Ducking runs free (one window): 3.7e-6 over 100 steps
+# without its balance assist (float32 vs float64 only); with the assist (on by
+# default since it was added) env 0 jumps from 2e-7 to 2.1e-3 within control step 6
+# (contacts identical at the step boundaries, so an event inside the substeps; the
+# CPU backend with its state rounded to float32 every step stays at 2e-7), then
+# settles to ~4e-4. Bound 1e-2: a misplaced terrain, start or reset still moves
+# qpos by decimetres. The ladder tasks cannot run free: mujoco_warp's
 # contact manifolds differ from MuJoCo's for box-box (2 contacts where MuJoCo makes
 # 4: feet and hooks against the ladder's post boxes) and cylinder-box edges (an
 # extra contact with another normal: hooks on bars), a per-step gap of ~4e-4 while
@@ -37,7 +48,7 @@ STEPS = 100
 # 7.2e-2 jump_up and 5.2e-2 traverse (seed-sensitive: another seed gave 0.28, and
 # traverse episodes that end on one backend only). A misplaced terrain, start or
 # reset ends episodes differently, changes the variants drawn or the lidar frames.
-PARITY = {"ducking": (STEPS, 1e-3), "brachiate": (10, 0.1), "jump_down": (10, 0.1),
+PARITY = {"ducking": (STEPS, 1e-2), "brachiate": (10, 0.1), "jump_down": (10, 0.1),
           "jump_up": (10, 0.5), "traverse": (10, 0.5)}
 # Ladder tasks: four variants on one curriculum level, so the two envs draw different
 # ones (2 and 0, or 0 and 3) and per-world terrain is part of the comparison. Ducking

@@ -133,3 +133,40 @@ def test_bounds_are_checked():
     effect = load_library()["lidar_range_bias"]
     with pytest.raises(ValueError, match="bias"):
         effect.check({"bias": 0.5})
+
+
+def test_replay_expectations_match_the_training_model_draws():
+    """The lidar replay's closed-form pixel outcomes (``effects.expected``) against the mean of
+    TrainingNoise draws: same stages, order and rates (drop, mix, outliers, noise, bias)."""
+    from sparsetrav.perception.effects.expected import (
+        ExpectedStages,
+        Footprint,
+        Thresholds,
+        point_moments,
+    )
+
+    base = LidarConfig()
+    cfg = dataclasses.replace(base.noise, edge_drop_prob=0.3, edge_mix_prob=0.4,
+                              outlier_prob=0.1, range_bias=0.01, cone_angle=0.0,
+                              calib_rotation=0.0, calib_position=0.0)
+    th = Thresholds(close=0.1, mixed=0.05, gate=base.range_gate)
+    dist = _scene()[:1, ..., 0]
+    index = torch.arange(dist.numel())
+    r0 = dist.reshape(-1)
+    z = torch.randn(r0.shape, generator=torch.Generator().manual_seed(3), dtype=torch.float64)
+    want = ExpectedStages(r0, z, th).moments(cfg, Footprint(dist, index, cfg.max_range))
+    reps = 64
+    dirs = torch.as_tensor(ray_directions(base.scan), dtype=torch.float64)
+    noise = TrainingNoise(cfg, dirs, reps, base.range_gate, torch.Generator().manual_seed(4))
+    many = dist.expand(reps, *dist.shape[1:])[..., None].contiguous()
+    r, _ = noise.ranges(torch.arange(reps), many, torch.zeros(many.shape, dtype=torch.long))
+    r = r.masked_fill((r < th.gate[0]) | (r > th.gate[1]), float("inf")).reshape(reps, -1)
+    got = [point_moments(r[k], r0, th) for k in range(reps)]
+    edge = torch.zeros(dist.shape[1:], dtype=torch.bool)
+    e = dist.shape[2]
+    edge[:, 2 * e // 3 - 1: 2 * e // 3 + 1] = True
+    for mask, name in ((edge.reshape(-1), "edge"), (~edge.reshape(-1), "interior")):
+        for field in ("valid", "close", "mixed", "d_close", "d2_close"):
+            exp = float(getattr(want, field)[mask].mean())
+            mc = float(torch.stack([getattr(g, field)[mask] for g in got]).mean())
+            assert mc == pytest.approx(exp, abs=0.01), f"{name} {field}: draws {mc} vs {exp}"

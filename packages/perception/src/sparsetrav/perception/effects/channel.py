@@ -1,28 +1,34 @@
 """The ``lidar`` replay channel: logged poses in the logged scene through the baseline model.
 
 Rows are frame statistics, each computed the same way on a measured frame and
-on frames the candidate model produces from the same pose (Monte Carlo through
-the simulator's own :class:`TrainingNoise`, common random numbers: every
-candidate sees the same draws, so finite differences see the parameter, not
-the dice). Pixel classes come from a clean cast at the logged pose: interior
-(a return, no depth edge), edge (the training model's own edge test).
+predicted for the candidate model at the same pose. The prediction casts the
+candidate's rays through the simulator's own :class:`TrainingNoise` (beam
+dither and mounting rotation; the same dither draws for every candidate) and
+takes the expected outcome of its per-pixel range stages in closed form
+(:mod:`.expected`), so finite differences see the parameter, not the dice. Pixel
+classes come from a clean cast at the logged pose: interior (an in-gate return,
+no depth edge), edge (the training model's own edge test); only those pixels
+are read.
 
 Kinds (the "joints" of the report), per analysed frame unless stated:
 ``range_bias`` and ``range_spread`` (mean and std of the per-pixel range
 residual on interior pixels within ``CLOSE`` m), ``dropout`` (interior pixels
 without a return), ``spurious`` (interior returns off by more than ``CLOSE``),
 ``edge_dropout``, ``edge_mixed`` (edge returns pulled farther by more than
-``MIXED`` m), four ``geometry_*`` quadrant means of the clipped range residual
-(what a mounting rotation moves), and ``frozen`` (share of repeated frames per
-1 s window, over all frames). Each kind is divided by the noise floor of its
-baseline residual (std of successive differences / sqrt 2), so rows are in units
-of their own noise whatever the statistic: a kind the model gets wrong stands
-out, one it gets right weighs as noise.
+``MIXED`` m), ``geometry_roll`` / ``_pitch`` / ``_yaw`` (the frame's mounting
+rotation by least squares on smooth interior pixels, see :meth:`LidarChannel._stats`),
+and ``frozen`` (share of repeated frames per 1 s window, over all frames).
+Each kind is divided by the noise floor of its baseline residual (std of
+successive differences / sqrt 2; the frozen share's binomial spread) and
+weighted as if it had one row per analysed frame, so rows are in units of their
+own noise whatever the statistic: a kind the model gets wrong stands out, one
+it gets right weighs as noise.
 """
 
 from __future__ import annotations
 
 import dataclasses
+from collections import OrderedDict
 from collections.abc import Mapping, Sequence
 
 import numpy as np
@@ -31,36 +37,40 @@ import torch
 from sparsetrav.core.logs import LogFormatError, RobotLog
 from sparsetrav.core.sysid.channels import Channel
 from sparsetrav.core.sysid.effect import Effect
-from sparsetrav.perception.effects.replay import FrameCaster, gate, quat_to_mat
+from sparsetrav.perception.effects.expected import (
+    ExpectedStages,
+    Footprint,
+    Moments,
+    Thresholds,
+    freeze_share,
+    point_moments,
+)
+from sparsetrav.perception.effects.replay import FrameCaster, gate, quat_to_mat, replay_config
 from sparsetrav.perception.lidar.grid_ops import max_neighbour_gap
 from sparsetrav.perception.lidar.noise_base import CleanModel
-from sparsetrav.perception.lidar.noise_training import TrainingNoise
+from sparsetrav.perception.lidar.noise_training import NEUTRAL_TRAINING_NOISE, TrainingNoise
 from sparsetrav.perception.lidar.raycast import LidarConfig
 from sparsetrav.perception.lidar.scan_pattern import E1RScanConfig, ray_directions
 
 CLOSE = 0.1  # m: residuals beyond this are outliers, not range noise
 MIXED = 0.05  # m: an edge return this much farther than the clean one is a mixed pixel
-GEOMETRY_CLIP = 0.3  # m: clip of the quadrant residuals (a surface swap is not a distance)
-REPLICAS = 1  # Monte-Carlo frames per analysed frame and candidate
-FREEZE_DRAWS = 64  # freeze draws per frame (a Bernoulli rate needs many to be smooth)
+SENS_STEP = 0.005  # rad: mounting rotation of the clean casts that give each pixel's slope
+SMOOTH = 0.03  # m per SENS_STEP: a pixel whose range moves more is not on one surface
+LINEAR_SPAN = 0.03  # rad: registration pixels stay linear out to this rotation (the draws')
+SLOPE_TOLERANCE = 0.2  # share of the local slope the slope over +-LINEAR_SPAN may differ by
+REGISTRATION_RIDGE = 1.0  # m^2/rad^2: keeps frames with few smooth pixels near zero rotation
 MAX_FRAMES = 80  # analysed frames, evenly spread (the benchmark's 60 s log has 600)
 FREEZE_WINDOW_S = 1.0
-SEED = 12345  # the common random numbers
+SEED = 12345  # the fixed draws every candidate shares (beam dither; range noise: SEED + 1)
+CAST_CACHE = 64  # casts kept (a mounting fit casts ~40 rotations; one is ~1 MB)
 KINDS = ("range_bias", "range_spread", "dropout", "spurious", "edge_dropout", "edge_mixed",
-         "geometry_low_right", "geometry_low_left", "geometry_high_right", "geometry_high_left",
+         "geometry_roll", "geometry_pitch", "geometry_yaw",
          "frozen")
 
 
 def _noise_floor(x: np.ndarray) -> float:
     floor = float(np.std(np.diff(x)) / np.sqrt(2)) if x.size > 2 else 0.0
     return max(floor, 1e-9)
-
-
-def replay_config(cfg: LidarConfig) -> LidarConfig:
-    """The baseline for a replay: per-episode calibration draws off (a real sensor's
-    mounting error is one fixed value: ``lidar_mount_miscalibration``)."""
-    return dataclasses.replace(cfg, noise=dataclasses.replace(
-        cfg.noise, calib_rotation=0.0, calib_position=0.0))
 
 
 def scan_for(shape: tuple[int, int]) -> E1RScanConfig:
@@ -77,6 +87,13 @@ class LidarChannel(Channel):
 
     name, unit = "lidar", "noise floors"
     row_names = KINDS
+    # Range noise added in quadrature is curved from neutral, and a 0.03 rad roll still
+    # moves the frames' roll estimates less than linearly (0.48 of the oracle's 0.57
+    # held-out gain after three steps, 0.58 after five): five Gauss-Newton steps. The
+    # folds follow the full-data fit until the last one (fit.fit_many): fewer replays; a
+    # mounting candidate is a new cast (~0.05 s), the rest ~0.02 s.
+    gn_iterations = 5
+    shared_jacobian = True
 
     def __init__(self, log: RobotLog, scene_model, base: LidarConfig,
                  effects: Mapping[str, Effect]) -> None:
@@ -100,16 +117,23 @@ class LidarChannel(Channel):
         self.caster = FrameCaster(scene_model, pos, quat_to_mat(quat), self.directions)
         clean, _ = self.caster.cast(CleanModel(self.directions, len(use)))
         raw = clean[..., 0]
-        self._r0 = gate(raw, self.gate)
-        valid0 = torch.isfinite(self._r0)
-        edge = max_neighbour_gap(raw) > self.base.noise.edge_threshold
-        self._interior, self._edge = valid0 & ~edge, valid0 & edge
+        valid0 = torch.isfinite(gate(raw, self.gate))
+        edge = (max_neighbour_gap(raw) > self.base.noise.edge_threshold) & valid0
         a, e = raw.shape[1:]
-        az = torch.arange(a)[:, None] >= a // 2
-        el = torch.arange(e)[None, :] >= e // 2
-        self._quad = [valid0 & (el == hi) & (az == left) for hi in (False, True)
-                      for left in (False, True)]
-        self._stat_meas = self._stats(torch.as_tensor(ranges[use]))
+        # Every statistic reads pixels with a clean in-gate return only (a third of a
+        # frame here): stages and sums run on those, flattened.
+        self._index = valid0.reshape(-1).nonzero()[:, 0]
+        self._frame = self._index // (a * e)
+        self._num_frames = len(use)
+        self._r0 = raw.reshape(-1)[self._index]
+        self._edge = edge.reshape(-1)[self._index]
+        self._interior = ~self._edge
+        self._sens, self._smooth = self._sensitivity()
+        self._th = Thresholds(CLOSE, MIXED, self.gate)
+        self._counts = self._per_frame(torch.stack([self._interior, self._edge], dim=1)
+                                       .to(torch.float64)).clamp(min=1.0)
+        measured = torch.as_tensor(ranges[use]).reshape(-1)[self._index]
+        self._stat_meas = self._stats(point_moments(measured, self._r0, self._th))
         self._freeze_windows = np.floor((log.lidar_t - log.lidar_t[0]) / FREEZE_WINDOW_S)
         self._freeze_meas = self._windowed(self._frozen.astype(float))
         n_win = len(self._freeze_meas)
@@ -118,11 +142,26 @@ class LidarChannel(Channel):
         self.times = np.concatenate([np.repeat(t_use, k), t_win])
         self.joint = np.concatenate([np.tile(np.arange(k), len(use)), np.full(n_win, k)])
         self._num_frames_all = len(frames)
-        self._casts: dict[tuple, torch.Tensor] = {}
+        self._casts: OrderedDict[tuple, Footprint] = OrderedDict()
+        # One fixed normal per pixel: the Gaussian range noise of every candidate.
+        z = torch.randn(self._r0.shape, generator=torch.Generator().manual_seed(SEED + 1),
+                        dtype=torch.float64)
+        self._stages = ExpectedStages(self._r0, z, self._th)
         self._scale = np.ones(len(KINDS))
         base_res = self.residuals([{}])[0]
-        self._scale = np.array([_noise_floor(base_res[self.joint == i])
-                                for i in range(len(KINDS))])
+        # Noise floors, and every kind weighted as if it had one row per analysed frame:
+        # the frozen share has one row per window (10 in a 10 s log against 80 per
+        # frame kind), so unweighted a latency moved 3% of the channel's SSE at most.
+        rows = np.bincount(self.joint, minlength=len(KINDS))
+        floors = np.array([_noise_floor(base_res[self.joint == i]) for i in range(len(KINDS))])
+        # The frozen share's floor is its binomial spread, not the differences of ~10
+        # windows (a 10 s null log: residual RMS 1.6 such floors; latency's null
+        # threshold ranged 0.04-0.23 over logs).
+        share = max(float(self._frozen[1:].mean()), self.base.noise.freeze_prob,
+                    1.0 / len(frames))
+        per_window = len(frames) / len(self._freeze_meas)
+        floors[-1] = np.sqrt(share * (1.0 - share) / per_window)
+        self._scale = floors * np.sqrt(rows / len(use))
 
     @staticmethod
     def _poses(log: RobotLog, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -142,28 +181,68 @@ class LidarChannel(Channel):
         w = self._freeze_windows.astype(int)
         return np.bincount(w, weights=x) / np.bincount(w)
 
-    def _stats(self, r: torch.Tensor) -> np.ndarray:
-        """(F', A, E) ranges (inf = none; F' a multiple of the analysed frames) -> (F, K-1)."""
-        reps = r.shape[0] // self._r0.shape[0]
-        rep = (lambda m: m.repeat(reps, 1, 1))  # noqa: E731
-        r0, interior, edge = rep(self._r0), rep(self._interior), rep(self._edge)
-        valid = torch.isfinite(r)
-        d = torch.where(valid & torch.isfinite(r0), r - r0, torch.zeros_like(r))
-        close = valid & interior & (d.abs() < CLOSE)
-        n = close.sum((1, 2)).clamp(min=1)
-        bias = (d * close).sum((1, 2)) / n
-        spread = torch.sqrt((((d - bias[:, None, None]) ** 2) * close).sum((1, 2)) / n)
-        n_int, n_edge = interior.sum((1, 2)).clamp(min=1), edge.sum((1, 2)).clamp(min=1)
-        cols = [bias, spread, (~valid & interior).sum((1, 2)) / n_int,
-                (valid & interior & (d.abs() >= CLOSE)).sum((1, 2)) / n_int,
-                (~valid & edge).sum((1, 2)) / n_edge,
-                (valid & edge & (d > MIXED)).sum((1, 2)) / n_edge]
-        clipped = d.clamp(-GEOMETRY_CLIP, GEOMETRY_CLIP)
-        for q in self._quad:
-            m = rep(q) & valid
-            cols.append((clipped * m).sum((1, 2)) / m.sum((1, 2)).clamp(min=1))
-        out = torch.stack(cols, dim=1).to(torch.float64).numpy()
-        return out.reshape(reps, -1, out.shape[1]).mean(0)
+    def _sensitivity(self) -> tuple[torch.Tensor, torch.Tensor]:
+        """Per selected pixel: [d range / d roll, pitch, yaw of the mounting (m/rad), 1]
+        (central differences of clean casts rotated by +-SENS_STEP), zeros where the
+        range is not linear in the rotation out to +-LINEAR_SPAN: an edge, a miss, a
+        surface swap, or a slope at the span off the local one by over SLOPE_TOLERANCE.
+        With the local test alone, a 0.03 rad roll moved the frames' roll estimate by
+        a third of itself and the fit stalled at a fifth of it."""
+        smooth = self._interior.clone()
+        cols = []
+        for axis in range(3):
+            slope = []
+            for step in (SENS_STEP, LINEAR_SPAN):
+                cast = []
+                for sign in (1.0, -1.0):
+                    rpy = [0.0, 0.0, 0.0]
+                    rpy[axis] = sign * step
+                    cfg = dataclasses.replace(NEUTRAL_TRAINING_NOISE, calib_fixed_rpy=tuple(rpy))
+                    noise = TrainingNoise(cfg, self.directions, self._num_frames, self.gate)
+                    r = self.caster.cast(noise)[0][..., 0].reshape(-1)[self._index]
+                    smooth &= (r - self._r0).abs() < SMOOTH * step / SENS_STEP
+                    cast.append(r)
+                slope.append(torch.nan_to_num((cast[0] - cast[1]) / (2 * step), nan=0.0,
+                                              posinf=0.0, neginf=0.0))
+            local, wide = slope
+            smooth &= (wide - local).abs() <= SLOPE_TOLERANCE * local.abs() + 0.05
+            cols.append(local)
+        x = torch.stack([*cols, torch.ones_like(self._r0)], dim=1)
+        return torch.where(smooth[:, None], x, torch.zeros_like(x)), smooth.to(torch.float64)
+
+    def _stats(self, m: Moments) -> np.ndarray:
+        """Per-pixel moments at the selected pixels -> (F, K-1) frame statistics (ratio
+        statistics as ratios of the expected sums).
+
+        The geometry kinds register each frame: the least-squares mounting rotation
+        (with a range offset) that explains its range residual on smooth interior
+        pixels through their slopes. Linear in the candidate's rotation, so a
+        Gauss-Newton step lands: the thin bars' surface swaps (what the per-pixel
+        statistics see of a rotation) made the fit stall at a fifth of the oracle's gain.
+        """
+        inner, edge = self._interior.to(torch.float64), self._edge.to(torch.float64)
+        x = self._sens
+        w, dw = m.close * self._smooth, m.d_close * self._smooth
+        outer = (x[:, :, None] * x[:, None, :]).reshape(len(x), -1)
+        cols = [m.close * inner, m.d_close * inner, m.d2_close * inner, m.valid * inner,
+                m.close * inner, m.valid * edge, m.mixed * edge]
+        s = self._per_frame(torch.cat([torch.stack(cols, dim=1), w[:, None] * outer,
+                                       dw[:, None] * x], dim=1))
+        n = s[:, 0].clamp(min=1e-9)
+        bias = s[:, 1] / n
+        spread = torch.sqrt((s[:, 2] / n - bias ** 2).clamp(min=0.0))
+        n_int, n_edge = self._counts[:, 0], self._counts[:, 1]
+        normal = s[:, 7:23].reshape(-1, 4, 4) + REGISTRATION_RIDGE * torch.eye(4,
+                                                                               dtype=s.dtype)
+        rotation = torch.linalg.solve(normal, s[:, 23:27])[:, :3]
+        out = [bias, spread, 1.0 - s[:, 3] / n_int, (s[:, 3] - s[:, 4]) / n_int,
+               1.0 - s[:, 5] / n_edge, s[:, 6] / n_edge]
+        return torch.cat([torch.stack(out, dim=1), rotation], dim=1).numpy()
+
+    def _per_frame(self, x: torch.Tensor) -> torch.Tensor:
+        """(M, C) per-pixel values -> (F, C) sums over each analysed frame's pixels."""
+        out = torch.zeros((self._num_frames, x.shape[1]), dtype=torch.float64)
+        return out.index_add_(0, self._frame, x)
 
     def config(self, values: Mapping[str, Mapping[str, float]]) -> LidarConfig:
         cfg = self.base
@@ -172,29 +251,28 @@ class LidarChannel(Channel):
             cfg = effect.apply_lidar(cfg, effect.check(params))
         return cfg
 
-    def _cast(self, cfg: LidarConfig) -> torch.Tensor:
-        key = (cfg.noise.cone_angle, cfg.noise.calib_fixed_rpy)
-        if key not in self._casts:
-            if len(self._casts) > 48:
-                self._casts.clear()
-            gen = torch.Generator().manual_seed(SEED)
-            noise = TrainingNoise(cfg.noise, self.directions, self.caster.num_frames, self.gate,
-                                  gen)
-            self._casts[key] = self.caster.cast(noise)[0]
-        return self._casts[key]
+    def _cast(self, cfg: LidarConfig) -> Footprint:
+        """The cast of ``cfg``'s rays (beam dither and mounting, through the simulator's own
+        :class:`TrainingNoise`, same dither draws for every candidate), cached."""
+        n = cfg.noise
+        key = (n.cone_angle, n.calib_fixed_rpy, n.max_range)
+        if key in self._casts:
+            self._casts.move_to_end(key)
+            return self._casts[key]
+        gen = torch.Generator().manual_seed(SEED)
+        noise = TrainingNoise(n, self.directions, self.caster.num_frames, self.gate, gen)
+        foot = Footprint(self.caster.cast(noise)[0][..., 0], self._index, n.max_range)
+        self._casts[key] = foot
+        if len(self._casts) > CAST_CACHE:
+            self._casts.popitem(last=False)
+        return foot
 
     def predict(self, cfg: LidarConfig) -> tuple[np.ndarray, np.ndarray]:
-        """(stats (F, K-1), frozen share per window) of the model ``cfg``."""
-        dist = self._cast(cfg).repeat(REPLICAS, 1, 1, 1)
-        f = dist.shape[0]
-        noise = TrainingNoise(cfg.noise, self.directions, f, self.gate,
-                              torch.Generator().manual_seed(SEED + 1))
-        r, _ = noise.ranges(torch.arange(f), dist, torch.zeros(dist.shape, dtype=torch.long))
-        stats = self._stats(gate(r, self.gate))
-        frozen = noise.freeze(torch.arange(self._num_frames_all * FREEZE_DRAWS))
-        frozen = frozen.reshape(-1, FREEZE_DRAWS).to(torch.float64).mean(1).numpy()
-        frozen[0] = 0.0  # the first frame has no predecessor to repeat
-        return stats, self._windowed(frozen)
+        """(stats (F, K-1), frozen share per window) of the model ``cfg``: its cast, then the
+        expected per-pixel outcomes of its range stages (:mod:`.expected`)."""
+        m = self._stages.moments(cfg.noise, self._cast(cfg))
+        frozen = freeze_share(cfg.noise, self._num_frames_all).numpy()
+        return self._stats(m), self._windowed(frozen)
 
     def residuals(self, candidates: Sequence[Mapping]) -> np.ndarray:
         out = np.zeros((len(candidates), self.times.size))

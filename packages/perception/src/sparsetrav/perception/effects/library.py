@@ -87,7 +87,23 @@ def _mount(cfg, v):
     return _noise(cfg, calib_fixed_rpy=tuple(a + b for a, b in zip(old, rpy, strict=True)))
 
 
-_EXTRA = {"channel": _channel}  # the finder builds the lidar replay through this
+def _synthesize(out, effects, seed: int = 0, cfg=None):
+    from sparsetrav.perception.effects.synth import synthesize_with_lidar
+
+    return synthesize_with_lidar(out, effects, seed=seed, cfg=cfg)
+
+
+def _draw(name: str, rng):
+    from sparsetrav.perception.effects.hidden import draw_lidar_effect
+
+    return draw_lidar_effect(name, rng)
+
+
+# Core reaches the lidar side through these (it never imports perception): the finder
+# builds the replay with "channel"; the confusion benchmark synthesizes a log with
+# lidar frames ("synthesize": (out, effects, seed, cfg) -> path) and draws a hidden
+# magnitude ("draw": (name, rng) -> params).
+_EXTRA = {"channel": _channel, "synthesize": _synthesize, "draw": _draw}
 
 
 def _prob(name: str, high: float, fd: float = 0.02) -> EffectParam:
@@ -102,9 +118,11 @@ LIDAR_EFFECTS: tuple[Effect, ...] = (
     Effect("lidar_range_bias", CHANNEL, "every range reads long or short by a constant",
            (EffectParam("bias", 0.0, -0.1, 0.1, "m", resolution=0.003),), apply_lidar=_bias,
            extra=_EXTRA),
+    # Added in quadrature, the spread is flat in sigma at neutral (d hypot / d sigma = 0): a
+    # 5e-5 m step saw nothing and the first step hit the bound. A 1 cm step gives a secant.
     Effect("lidar_range_noise", CHANNEL, "more range noise than modelled (added in quadrature)",
-           (EffectParam("sigma", 0.0, 0.0, 0.05, "m", resolution=0.004),), apply_lidar=_sigma,
-           extra=_EXTRA),
+           (EffectParam("sigma", 0.0, 0.0, 0.05, "m", resolution=0.004, fd_step=0.01),),
+           apply_lidar=_sigma, extra=_EXTRA),
     Effect("lidar_edge_bleed", CHANNEL,
            "mixed pixels at depth edges: more mixing, wider beam cone",
            (_prob("mix_prob", 0.6), EffectParam("cone_scale", 1.0, 1.0, 4.0, resolution=0.2,

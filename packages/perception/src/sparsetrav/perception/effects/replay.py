@@ -10,6 +10,7 @@ and the baseline see the same geometry.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import mujoco
@@ -18,6 +19,7 @@ import torch
 
 from sparsetrav.core.sim.backend import SimConfig
 from sparsetrav.core.sim.cpu import CpuBackend
+from sparsetrav.perception.lidar.raycast import LidarConfig
 
 WORLD_GROUP = 0  # the scene's static geometry; the robot's own geoms are not cast against
 
@@ -102,3 +104,14 @@ def gate(r: torch.Tensor, range_gate: tuple[float, float]) -> torch.Tensor:
     """Ranges outside the gate (and misses) to inf, as the sensor's -1 sentinel means."""
     low, high = range_gate
     return r.masked_fill(~((r >= low) & (r <= high)), math.inf)
+
+
+def replay_config(cfg: LidarConfig) -> LidarConfig:
+    """``cfg`` with the per-episode calibration draws off, for replays and the synthetic truth.
+
+    A real sensor's mounting error is one fixed value (``lidar_mount_miscalibration``),
+    not a draw: with the draws on, every frame of a log (one env per frame) got its
+    own rotation of up to 5 deg and offset of up to 2 cm.
+    """
+    return dataclasses.replace(cfg, noise=dataclasses.replace(
+        cfg.noise, calib_rotation=0.0, calib_position=0.0))

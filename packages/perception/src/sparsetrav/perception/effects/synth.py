@@ -31,7 +31,7 @@ from sparsetrav.core.config.schema import to_data
 from sparsetrav.core.sysid.library import load_library
 from sparsetrav.core.sysid.synth import SynthConfig, synthesize
 from sparsetrav.perception.effects.library import CHANNEL
-from sparsetrav.perception.effects.replay import FrameCaster, gate
+from sparsetrav.perception.effects.replay import FrameCaster, gate, replay_config
 from sparsetrav.perception.lidar.noise_training import TrainingNoise
 from sparsetrav.perception.lidar.noise_validation import ValidationNoise, ValidationNoiseConfig
 from sparsetrav.perception.lidar.raycast import LidarConfig
@@ -71,7 +71,11 @@ class TruthLidar:
                                    n, gate_, generator)
         foot = ValidationNoiseConfig(cone_angle=cfg.noise.cone_angle, edge_peak_prob=0.0,
                                      range_sigma=0.0, spurious_prob=0.0)
-        self.foot = ValidationNoise(foot, directions, n, gate_, generator)
+        # Fused but not gated: the training stages see distances beyond the gate, as in the
+        # simulator (the sensor gates last). Gated here, every pixel next to a surface past
+        # 1.5 m was an edge mixed towards max_range: at silhouettes the truth dropped what
+        # the model mixed (edge returns pulled far: 4% measured, 10% predicted).
+        self.foot = ValidationNoise(foot, directions, n, (0.0, math.inf), generator)
 
     def rays(self, ids):
         offset, mount, _ = self.train.rays(ids)
@@ -128,7 +132,9 @@ class _LidarExtra:
         truth = cfg.baseline
         for name, params in effects.items():
             truth = library[name].apply_lidar(truth, library[name].check(params))
-        self.truth = truth
+        # No per-frame calibration draws (each frame is one env of the cast): the
+        # truth's mounting error is the hidden effect's fixed one or none.
+        self.truth = replay_config(truth)
         self.config = {"lidar": to_data(cfg.baseline)}
 
     def add_scene(self, spec: mujoco.MjSpec) -> None:

@@ -1,0 +1,135 @@
+"""Hide a lidar effect in a synthetic log with lidar frames; the finder, blind, must name it.
+
+The default run searches the lidar channel alone (``find_effects`` on it: ~3-8 s a
+log on the shared machine), for two seeds and a null log; the ``benchmark`` sweep
+runs every lidar effect over three seeds and 20 null logs through ``analyze_log``
+(every channel the log feeds, as ``sparsetrav sysid`` does). Logs come through the
+lidar effects' ``extra`` hooks: core tests do not import perception.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from sparsetrav.core.logs import read_log
+from sparsetrav.core.sysid.analyze import analyze_log
+from sparsetrav.core.sysid.finder import find_effects
+from sparsetrav.core.sysid.library import load_library
+from sparsetrav.core.sysid.synth import SynthConfig
+
+LIBRARY = load_library()
+LIDAR = tuple(n for n, e in LIBRARY.items() if e.channel == "lidar" and "synthesize" in e.extra)
+pytestmark = pytest.mark.skipif(not LIDAR, reason="no lidar effects registered (perception)")
+LOG_S = 10.0
+
+
+def _hooks():
+    extra = LIBRARY[LIDAR[0]].extra
+    return extra["draw"], extra["synthesize"], extra["channel"]
+
+
+def _draw(name: str, seed: int) -> dict:
+    return {name: _hooks()[0](name, np.random.default_rng(3000 + seed))}
+
+
+def _log(tmp_path, truth: dict, seed: int):
+    path = tmp_path / f"lidar_{seed}"
+    _hooks()[1](path, truth, seed=seed, cfg=SynthConfig(duration_s=LOG_S))
+    return path
+
+
+def _lidar_search(path):
+    """(channel, FinderResult) of the lidar channel alone."""
+    channel, note = _hooks()[2](read_log(path), LIBRARY)
+    assert channel is not None, note
+    return channel, find_effects({"lidar": channel}, LIBRARY)
+
+
+def _gain(channel, values: dict) -> float:
+    base, res = channel.residuals([{}, values])
+    return 1.0 - float(np.sum(res ** 2) / np.sum(base ** 2))
+
+
+def _within(name: str, fitted: dict, intervals: dict, truth: dict) -> list[str]:
+    """Parameters outside max(3 interval widths, 15% of the true departure from neutral)."""
+    bad = []
+    for p in LIBRARY[name].params:
+        lo, hi = intervals[p.name]
+        tol = max(3 * (hi - lo), 0.15 * abs(truth[p.name] - p.neutral))
+        if abs(fitted[p.name] - truth[p.name]) > tol + 1e-9:
+            bad.append(f"{p.name}: fit {fitted[p.name]:.4g} vs truth {truth[p.name]:.4g} "
+                       f"(tol {tol:.3g})")
+    return bad
+
+
+def _check_named_first(name: str, truth: dict, accepted: list, gain: float, oracle: float):
+    names = [a.effect.name for a in accepted]
+    assert names and names[0] == name, f"found {names}, hidden {name}"
+    first = accepted[0]
+    bad = _within(name, first.values, first.intervals, truth[name])
+    assert not bad, bad
+    assert gain >= 0.5 * oracle, f"held-out gain {gain:.3f} < half the oracle's {oracle:.3f}"
+
+
+# Default run: a curved one-parameter fit (noise added in quadrature) and the
+# two-parameter edge effect; the sweep below covers all seven.
+@pytest.mark.parametrize(("name", "seed"), [("lidar_range_noise", 0), ("lidar_edge_bleed", 1)])
+def test_hidden_lidar_effect_is_named(tmp_path, name, seed):
+    truth = _draw(name, seed)
+    channel, result = _lidar_search(_log(tmp_path, truth, seed))
+    oracle = _gain(channel, truth)
+    assert oracle > 0.2  # a detectable draw
+    st = result.states["lidar"]
+    _check_named_first(name, truth, result.accepted, 1.0 - st.heldout_sse / st.start_sse, oracle)
+
+
+def test_lidar_null_log_no_effect(tmp_path):
+    """No hidden effect, nuisances and the truth's 16-ray footprint on: no lidar name."""
+    _, result = _lidar_search(_log(tmp_path, {}, 31))
+    assert result.accepted == [] and result.withdrawn == []
+
+
+@pytest.mark.benchmark
+@pytest.mark.parametrize("seed", [0, 1, 2])
+@pytest.mark.parametrize("name", LIDAR)
+def test_hidden_lidar_sweep(tmp_path, name, seed):
+    """Blind, every channel: the first name over all channels is the hidden lidar effect."""
+    truth = _draw(name, 10 + seed)
+    analysis = analyze_log(_log(tmp_path, truth, 10 + seed))
+    st = analysis.result.states["lidar"]
+    oracle = _gain(analysis.channels["lidar"], truth)
+    _check_named_first(name, truth, analysis.result.accepted, 1.0 - st.heldout_sse / st.start_sse,
+                       oracle)
+
+
+@pytest.mark.benchmark
+def test_lidar_null_sweep(tmp_path):
+    names = [[e["name"] for e in analyze_log(_log(tmp_path, {}, 200 + s)).summary["effects"]]
+             for s in range(20)]
+    assert sum(n == [] for n in names) >= 19, names
+
+
+@pytest.mark.benchmark
+def test_sysid_60s_log_with_lidar_under_60s(benchmark, tmp_path):
+    """Issue 8's speed target with lidar: a 60 s, 50 Hz log with 10 Hz lidar frames (600)
+    analysed and written in under 60 s on 2 cores (the timed part as in
+    tests/bench/test_bench_sysid.py: ``analyze_log`` + ``write_outputs``, not synthesis)."""
+    import torch
+
+    from sparsetrav.core.sysid.output import write_outputs
+
+    torch.set_num_threads(2)
+    truth = {"torque_bias": {"bias": 1.0}, "lidar_range_bias": {"bias": 0.02}}
+    log = tmp_path / "log60"
+    _hooks()[1](log, truth, seed=5, cfg=SynthConfig(duration_s=60.0))
+
+    def run():
+        analysis = analyze_log(log)
+        write_outputs(analysis, tmp_path / "out")
+        return analysis
+
+    analysis = benchmark.pedantic(run, rounds=1, iterations=1)
+    assert {"dynamics", "lidar"} <= set(analysis.channels)
+    assert sorted(e["name"] for e in analysis.summary["effects"]) == sorted(truth)
+    assert benchmark.stats.stats.max < 60.0
