@@ -150,10 +150,17 @@ def apply_reset_actuation(pipeline, cfg: ResetRandomization, env_ids: torch.Tens
 def perturb_initial_state(qpos: torch.Tensor, qvel: torch.Tensor, cfg: InitialStateRandomization,
                           gen: torch.Generator, base_axes: tuple[bool, bool, bool] = (True, True,
                                                                                       False),
-                          joints: bool = True) -> None:
-    """In place: offset a floating-base robot's (n, 7 + J) qpos and (n, 6 + J) qvel."""
+                          joints: bool = True,
+                          position_scale: torch.Tensor | None = None) -> None:
+    """In place: offset a floating-base robot's (n, 7 + J) qpos and (n, 6 + J) qvel.
+
+    ``position_scale`` (n,), optional: per-env factor on the base-position range (a task's
+    start-spread curriculum); the other draws keep their full ranges.
+    """
     n = qpos.shape[0]
     axes = torch.tensor(base_axes, dtype=qpos.dtype)
+    if position_scale is not None:
+        axes = axes * position_scale.to(qpos.dtype)[:, None]
     qpos[:, :3] += _uniform((n, 3), (-cfg.base_position, cfg.base_position), gen) * axes
     qvel[:, :3] += _uniform((n, 3), (-cfg.base_lin_vel, cfg.base_lin_vel), gen)
     qvel[:, 3:6] += _uniform((n, 3), (-cfg.base_ang_vel, cfg.base_ang_vel), gen)

@@ -16,6 +16,15 @@ Nominal pose
 Curriculum
     Ladder height (the default :class:`LadderConfig` curriculum). Success =
     a stable hang held for ``success_hang_s`` at some point of the episode.
+    Added to the paper's: a start curriculum. The paper's initial base pose spread
+    (±0.5 m) around a start 0.35 m behind the bar asks a standing robot to walk
+    and hop to the bar before any hang can pay. At level 0 the robot starts at
+    ``start_x_easy`` (the raised hooks reach the bar: with zero action both hooks
+    touch a level-0 bar in 46 % of the steps, against 6 % from ``start_x``;
+    measured 2026-12-13, 16 envs, no position spread) with ``start_spread_easy``
+    of the spread; both move linearly to the paper's values by
+    ``start_ramp_level``. With the curriculum off (evaluation: all levels 1) the
+    start is the paper's.
 
 Reward block (paper's table, "Task: jump-up"); d_hand = distance of a hook's
 cup centre to the nearest bar axis, d_torso = distance of the torso body,
@@ -72,7 +81,14 @@ class JumpUpConfig(LadderTaskConfig):
     nominal: NominalPoseConfig = field(default_factory=lambda: NominalPoseConfig(
         joint_offsets=()))
     start_x: float = -0.35
-    """Start position of the base along the ladder, behind the first bar [m]."""
+    """Start position of the base along the ladder, behind the first bar [m] (levels ≥
+    ``start_ramp_level``)."""
+    start_x_easy: float = -0.2
+    """Start position at curriculum level 0 [m] (see the module docstring)."""
+    start_spread_easy: float = 0.1
+    """Fraction of the initial base-position randomization used at level 0."""
+    start_ramp_level: float = 0.5
+    """Level from which the start is ``start_x`` with the full spread."""
     tracking_sigma: float = 0.25
     """Width of the hand/torso tracking kernels [m]."""
     hold_s: float = 0.2
@@ -93,9 +109,13 @@ class JumpUpConfig(LadderTaskConfig):
 
     def __post_init__(self) -> None:
         super().__post_init__()
-        for f in ("tracking_sigma", "hold_s", "still_speed", "success_hang_s"):
+        for f in ("tracking_sigma", "hold_s", "still_speed", "success_hang_s",
+                  "start_ramp_level"):
             if not getattr(self, f) > 0:
                 raise ValueError(f"JumpUpConfig.{f}={getattr(self, f)!r}: must be > 0")
+        if not 0.0 <= self.start_spread_easy <= 1.0:
+            raise ValueError(f"JumpUpConfig.start_spread_easy={self.start_spread_easy!r}: "
+                             "a fraction of the initial base-position spread, in [0, 1]")
 
 
 class JumpUp(LadderTask):
@@ -113,16 +133,24 @@ class JumpUp(LadderTask):
     # -- episodes -------------------------------------------------------------------
     def reset(self, env, env_ids: torch.Tensor) -> None:
         self.assign_variants(env, env_ids)
+        c = self.config
         qpos = self.stand_qpos.expand(len(env_ids), -1).clone()
-        qpos[:, 0] += self.config.start_x
+        ramp = self.start_ramp(env.curriculum.levels[env_ids]).to(qpos.device)
+        qpos[:, 0] += c.start_x_easy + (c.start_x - c.start_x_easy) * ramp
         qvel = torch.zeros(len(env_ids), env.backend.layout.nv, dtype=torch.float64)
         if env.env_cfg.randomization.enabled:
-            perturb_initial_state(qpos, qvel, env.env_cfg.randomization.initial_state, env.gen)
+            spread = c.start_spread_easy + (1.0 - c.start_spread_easy) * ramp
+            perturb_initial_state(qpos, qvel, env.env_cfg.randomization.initial_state, env.gen,
+                                  position_scale=spread)
         env.backend.set_state(env_ids, qpos, qvel)
         first_bar = self.ladder.of_env("centres")[env_ids, 0, :2]
         self.goal.reset(env_ids, first_bar)
         self.observe(env)
         self.begin(env, env_ids)
+
+    def start_ramp(self, levels: torch.Tensor) -> torch.Tensor:
+        """(n,) in [0, 1]: how far the start has moved from the easy one to the paper's."""
+        return (levels.double() / self.config.start_ramp_level).clamp(0.0, 1.0)
 
     def begin(self, env, env_ids: torch.Tensor) -> None:
         self.progress.reset(env_ids, self.tracked_distance(env)[env_ids])
