@@ -7,20 +7,13 @@ import pytest
 import torch
 
 from sparsetrav.core.sysid.analyze import analyze_log
-from sparsetrav.core.sysid.hidden import SEARCHABLE, draw_effect, oracle_gain
+from sparsetrav.core.sysid.hidden import (
+    SEARCHABLE,
+    draw_effect,
+    oracle_gain,
+    parameters_off_truth,
+)
 from sparsetrav.core.sysid.library import load_library
-
-
-def _within(effect, fitted: dict, intervals: dict, truth: dict) -> list[str]:
-    """Parameters outside max(3 interval widths, 15% of the true departure from neutral)."""
-    bad = []
-    for p in effect.params:
-        lo, hi = intervals[p.name]
-        tol = max(3 * (hi - lo), 0.15 * abs(truth[p.name] - p.neutral))
-        if abs(fitted[p.name] - truth[p.name]) > tol + 1e-9:
-            bad.append(f"{p.name}: fit {fitted[p.name]:.4g} vs truth {truth[p.name]:.4g} "
-                       f"(tol {tol:.3g})")
-    return bad
 
 
 def _check_found(analysis, truth: dict) -> None:
@@ -29,7 +22,8 @@ def _check_found(analysis, truth: dict) -> None:
     assert names and names[0] in truth, f"found {names}, hidden {sorted(truth)}"
     oracle = oracle_gain(analysis, truth)
     for eff in analysis.summary["effects"]:
-        bad = _within(library[eff["name"]], eff["params"], eff["intervals"], truth[eff["name"]])
+        bad = parameters_off_truth(library[eff["name"]], eff["params"], eff["intervals"],
+                                   truth[eff["name"]])
         assert not bad, bad
     for chan, g in oracle.items():
         got = 1 - (analysis.summary["channels"][chan]["extended_rmse"] ** 2

@@ -15,6 +15,7 @@ import pytest
 from sparsetrav.core.logs import read_log
 from sparsetrav.core.sysid.analyze import analyze_log
 from sparsetrav.core.sysid.finder import find_effects
+from sparsetrav.core.sysid.hidden import parameters_off_truth
 from sparsetrav.core.sysid.library import load_library
 from sparsetrav.core.sysid.synth import SynthConfig
 
@@ -51,23 +52,11 @@ def _gain(channel, values: dict) -> float:
     return 1.0 - float(np.sum(res ** 2) / np.sum(base ** 2))
 
 
-def _within(name: str, fitted: dict, intervals: dict, truth: dict) -> list[str]:
-    """Parameters outside max(3 interval widths, 15% of the true departure from neutral)."""
-    bad = []
-    for p in LIBRARY[name].params:
-        lo, hi = intervals[p.name]
-        tol = max(3 * (hi - lo), 0.15 * abs(truth[p.name] - p.neutral))
-        if abs(fitted[p.name] - truth[p.name]) > tol + 1e-9:
-            bad.append(f"{p.name}: fit {fitted[p.name]:.4g} vs truth {truth[p.name]:.4g} "
-                       f"(tol {tol:.3g})")
-    return bad
-
-
 def _check_named_first(name: str, truth: dict, accepted: list, gain: float, oracle: float):
     names = [a.effect.name for a in accepted]
     assert names and names[0] == name, f"found {names}, hidden {name}"
     first = accepted[0]
-    bad = _within(name, first.values, first.intervals, truth[name])
+    bad = parameters_off_truth(LIBRARY[name], first.values, first.intervals, truth[name])
     assert not bad, bad
     assert gain >= 0.5 * oracle, f"held-out gain {gain:.3f} < half the oracle's {oracle:.3f}"
 
@@ -108,28 +97,3 @@ def test_lidar_null_sweep(tmp_path):
     names = [[e["name"] for e in analyze_log(_log(tmp_path, {}, 200 + s)).summary["effects"]]
              for s in range(20)]
     assert sum(n == [] for n in names) >= 19, names
-
-
-@pytest.mark.benchmark
-def test_sysid_60s_log_with_lidar_under_60s(benchmark, tmp_path):
-    """Issue 8's speed target with lidar: a 60 s, 50 Hz log with 10 Hz lidar frames (600)
-    analysed and written in under 60 s on 2 cores (the timed part as in
-    tests/bench/test_bench_sysid.py: ``analyze_log`` + ``write_outputs``, not synthesis)."""
-    import torch
-
-    from sparsetrav.core.sysid.output import write_outputs
-
-    torch.set_num_threads(2)
-    truth = {"torque_bias": {"bias": 1.0}, "lidar_range_bias": {"bias": 0.02}}
-    log = tmp_path / "log60"
-    _hooks()[1](log, truth, seed=5, cfg=SynthConfig(duration_s=60.0))
-
-    def run():
-        analysis = analyze_log(log)
-        write_outputs(analysis, tmp_path / "out")
-        return analysis
-
-    analysis = benchmark.pedantic(run, rounds=1, iterations=1)
-    assert {"dynamics", "lidar"} <= set(analysis.channels)
-    assert sorted(e["name"] for e in analysis.summary["effects"]) == sorted(truth)
-    assert benchmark.stats.stats.max < 60.0

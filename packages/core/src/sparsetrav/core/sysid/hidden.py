@@ -1,8 +1,10 @@
-"""Hidden-effect draws and the oracle gain: what the tests and the confusion benchmark share.
+"""Hidden-effect draws, the oracle gain and the parameter tolerance: what the hidden-effect
+tests and the confusion benchmark share.
 
 ``draw_effect(name, rng)`` gives a magnitude that is detectable on a 10 s
 synthetic log (the tests also check the oracle gain of each draw); the oracle
-gain is the gain of the true effect at its true values, with no fitting.
+gain is the gain of the true effect at its true values, with no fitting;
+``parameters_off_truth`` applies issue 8's acceptance rule for fitted values.
 """
 
 from __future__ import annotations
@@ -54,3 +56,16 @@ def oracle_gain(analysis, effects: dict) -> dict[str, float]:
             r = st.channel.residuals([mine])[0]
             out[name] = 1.0 - float(np.sum(r ** 2)) / float(np.sum(st.baseline_residual ** 2))
     return out
+
+
+def parameters_off_truth(effect, fitted: dict, intervals: dict, truth: dict) -> list[str]:
+    """Parameters of ``effect`` whose fit misses the truth by more than max(3 interval
+    widths, 15 % of the truth's departure from neutral), one line each (empty: all in)."""
+    bad = []
+    for p in effect.params:
+        lo, hi = intervals[p.name]
+        tol = max(3 * (hi - lo), 0.15 * abs(truth[p.name] - p.neutral))
+        if abs(fitted[p.name] - truth[p.name]) > tol + 1e-9:
+            bad.append(f"{p.name}: fit {fitted[p.name]:.4g} vs truth {truth[p.name]:.4g} "
+                       f"(tol {tol:.3g})")
+    return bad
