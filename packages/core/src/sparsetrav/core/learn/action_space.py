@@ -16,6 +16,8 @@ from dataclasses import dataclass
 
 import torch
 
+from sparsetrav.core.policy.metadata import per_joint_scale
+
 ACTION_SPACE_FILE = "action_space.json"
 
 
@@ -30,10 +32,7 @@ class ActionSpace:
     per-joint scales stored one float: :meth:`load` repeats it)."""
 
     def __post_init__(self) -> None:
-        scale = self.scale
-        if isinstance(scale, int | float):
-            scale = (float(scale),) * len(self.joints)
-        scale = tuple(float(v) for v in scale)
+        scale = per_joint_scale(self.scale, len(self.joints))
         if len(scale) != len(self.joints) or len(self.offset) != len(self.joints):
             raise ValueError(f"ActionSpace: {len(self.joints)} joints but {len(self.offset)} "
                              f"offsets and {len(scale)} scales; give one of each per joint")

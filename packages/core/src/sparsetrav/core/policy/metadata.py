@@ -30,6 +30,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import pathlib
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -39,6 +40,16 @@ METADATA_FILE = "metadata.json"
 
 class MetadataError(ValueError):
     """An exported policy's metadata is missing, malformed or does not fit the env."""
+
+
+def per_joint_scale(scale: float | Sequence[float], joints: int) -> tuple[float, ...]:
+    """A stored action scale as one float per joint: files written before per-joint
+    scales hold one float for all (broadcast); a sequence is kept as is (its length is
+    the caller's to check, with the caller's field name in the error)."""
+    if isinstance(scale, int | float):
+        return (float(scale),) * joints
+    return tuple(float(v) for v in scale)
+
 
 
 @dataclass(frozen=True)
@@ -72,10 +83,8 @@ class PolicyMetadata:
             if len(getattr(self, name)) != j:
                 raise MetadataError(f"metadata.{name} has {len(getattr(self, name))} entries "
                                     f"but joint_names has {j}; write one value per joint")
-        scale = self.action_scale
-        if isinstance(scale, int | float):
-            scale = (float(scale),) * len(self.action_joints)
-        object.__setattr__(self, "action_scale", tuple(float(v) for v in scale))
+        object.__setattr__(self, "action_scale",
+                           per_joint_scale(self.action_scale, len(self.action_joints)))
         if len(self.action_scale) != len(self.action_joints):
             raise MetadataError(f"metadata.action_scale has {len(self.action_scale)} entries but "
                                 f"action_joints has {len(self.action_joints)}; write one per "
