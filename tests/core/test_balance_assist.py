@@ -80,3 +80,32 @@ def test_full_assist_holds_up_the_robot_that_falls_without_it():
     # (module docstring): unassisted (level >= fade_level) envs fall within 3 s.
     assert _falls(1.0) >= 1
     assert _falls(0.0) == 0
+
+
+def test_apply_writes_the_base_wrench_only_and_keeps_the_torso_disturbance():
+    env = make_env("ducking", 2, ["env.sim.nthread=1", "task.lidar=false"])
+    b, base, torso = env.backend, env.ids.base, env.ids.torso
+    assert env.assist.cfg.enabled and torso != base
+    b.xfrc_applied[:, torso] = torch.arange(1.0, 7.0, dtype=torch.float64)  # a DR wrench
+    before = b.xfrc_applied.clone()
+    env.assist.apply(env)
+    after = b.xfrc_applied
+    others = torch.ones(after.shape[1], dtype=torch.bool)
+    others[base] = False
+    assert torch.equal(after[:, others], before[:, others])  # the torso's wrench survives
+    # MuJoCo's layout (force, torque): the spring is horizontal and the couple has no yaw.
+    assert after[:, base].abs().max() > 10.0
+    assert torch.equal(after[:, base, 2], torch.zeros(2, dtype=torch.float64))
+    assert after[:, base, 5].abs().max() < 1e-9
+
+
+def test_a_reset_env_starts_with_no_body_velocity_from_its_last_episode():
+    """The assist's foot damping reads ``body_lin_vel`` before the first step of an
+    episode: a reset env must not carry the finite difference of the last one."""
+    env = make_env("ducking", 2, ["env.sim.nthread=1", "task.lidar=false"])
+    for _ in range(3):
+        env.step(0.5 * torch.ones(2, env.num_actions, dtype=torch.float64))
+    assert env.body_lin_vel[1].abs().max() > 1e-3  # the robot moved
+    env._reset(torch.tensor([1]))
+    assert torch.equal(env.body_lin_vel[1], torch.zeros_like(env.body_lin_vel[1]))
+    assert env.body_lin_vel[0].abs().max() > 1e-3  # the other env keeps its motion

@@ -32,13 +32,20 @@ pytestmark = pytest.mark.warp
 STEPS = 100
 # Per task: control steps between re-syncs of the warp state to the CPU state, and
 # the bound on max |qpos_cpu - qpos_warp| [m or rad] within a window (2 envs, seed 3,
-# DR on, actions 0.2·N(0, 1)). Ducking runs free (one window): 3.7e-6 over 100 steps
-# without its balance assist (float32 vs float64 only); with the assist (on by
-# default since it was added) env 0 jumps from 2e-7 to 2.1e-3 within control step 6
-# (contacts identical at the step boundaries, so an event inside the substeps; the
-# CPU backend with its state rounded to float32 every step stays at 2e-7), then
-# settles to ~4e-4. Bound 1e-2: a misplaced terrain, start or reset still moves
-# qpos by decimetres. The ladder tasks cannot run free: mujoco_warp's
+# DR on, actions 0.2·N(0, 1)). Ducking is re-synced every control step: its stance
+# is decided by contact events that a 1e-7 state difference can flip. Measured
+# (balance assist on, its default): free-running, env 0 jumps from 1.5e-7 to 2.1e-3
+# in the last substep of control step 5, where a foot-box corner is 7.2e-8 m inside
+# the floor on the CPU backend and above it on warp; MuJoCo (float64) stepping warp's
+# state from there gives warp's result (qvel within 2.2e-5, 0.42 rad/s from the
+# CPU's), and the CPU backend against itself with N(0, 1e-7) added to qpos every
+# substep flips the same contact in 5 of 10 draws (2.11e-3); with the assist off, 2
+# of 3 draws flip other contacts (steps 59-60, up to 4.9e-3). So the free run's
+# 3.7e-6 without the assist was luck, not a tighter agreement. The assist's wrench
+# agrees to float32 precision (test below). Re-synced every step: 1.9e-6. Bound
+# 1e-4: 50x that, under the ~2e-3 a flipped contact or a wrong force makes in one
+# step, and a misplaced terrain, start or reset moves qpos by decimetres. The
+# ladder tasks cannot run free either: mujoco_warp's
 # contact manifolds differ from MuJoCo's for box-box (2 contacts where MuJoCo makes
 # 4: feet and hooks against the ladder's post boxes) and cylinder-box edges (an
 # extra contact with another normal: hooks on bars), a per-step gap of ~4e-4 while
@@ -48,7 +55,7 @@ STEPS = 100
 # 7.2e-2 jump_up and 5.2e-2 traverse (seed-sensitive: another seed gave 0.28, and
 # traverse episodes that end on one backend only). A misplaced terrain, start or
 # reset ends episodes differently, changes the variants drawn or the lidar frames.
-PARITY = {"ducking": (STEPS, 1e-2), "brachiate": (10, 0.1), "jump_down": (10, 0.1),
+PARITY = {"ducking": (1, 1e-4), "brachiate": (10, 0.1), "jump_down": (10, 0.1),
           "jump_up": (10, 0.5), "traverse": (10, 0.5)}
 # Ladder tasks: four variants on one curriculum level, so the two envs draw different
 # ones (2 and 0, or 0 and 3) and per-world terrain is part of the comparison. Ducking
@@ -124,6 +131,42 @@ def test_task_parity_with_cpu_backend_over_100_control_steps(task):
     torch.testing.assert_close(sum_warp, sum_cpu, rtol=REWARD_RTOL, atol=REWARD_ATOL)
     assert same_state <= SAME_STATE_PIXELS
     assert sum(along) / STEPS <= TRAJECTORY_PIXELS
+
+
+WRENCH_STEPS = 12
+WRENCH_RTOL, WRENCH_ATOL = 1e-5, 1e-2  # [N, N·m]; measured 3.1e-4 N (wrenches up to ~140 N)
+
+
+def test_balance_assist_wrench_matches_cpu_backend_from_the_same_state():
+    # The assist reads outputs (base and foot xpos), qvel and the env's foot velocities
+    # (from xpos across the last step); on the warp backend those are float64 mirrors
+    # pulled after each call. From the same state, after construction, a step, a
+    # set_state and an env reset, both backends must write the same base wrench up to
+    # float32 rounding of the inputs (1e-7 m · 1000 N/m, 5e-6 m/s · 150 N·s/m). A stale
+    # or misplaced input moves it by newtons (one substep of base motion: ~0.5 N).
+    cpu, warp = _pair("ducking", 2, *TERRAIN["ducking"], "task.lidar=false")
+    assert cpu.assist.cfg.enabled and warp.assist.cfg.enabled
+    base = cpu.ids.base
+    gen = torch.Generator().manual_seed(0)
+    worst = 0.0
+    for k in range(WRENCH_STEPS):
+        if k == WRENCH_STEPS // 2:  # a new episode in env 1 only, on both
+            for env in (cpu, warp):
+                env._reset(torch.tensor([1]))
+        for env in (cpu, warp):
+            env.assist.apply(env)
+        w_cpu = cpu.backend.xfrc_applied[:, base].clone()
+        w_warp = warp.backend.xfrc_applied[:, base].double()
+        assert w_cpu.abs().max() > 10.0, "the assist is off or faded: nothing compared"
+        torch.testing.assert_close(w_warp, w_cpu, rtol=WRENCH_RTOL, atol=WRENCH_ATOL,
+                                   msg=lambda m, k=k: f"control step {k}: {m}")
+        worst = max(worst, (w_warp - w_cpu).abs().max().item())
+        actions = 0.2 * torch.randn(2, cpu.num_actions, generator=gen)
+        cpu.step(actions)
+        warp.step(actions)
+        # The same state again for the next wrench (the trajectories may part, see PARITY).
+        warp.backend.set_state(None, cpu.backend.qpos, cpu.backend.qvel)
+    print(f"balance assist: max |wrench_cpu - wrench_warp| {worst:.2e} over {WRENCH_STEPS} steps")
 
 
 def test_rays_match_cpu_backend_with_per_env_groups():

@@ -264,6 +264,9 @@ class SparsetravEnv(VecEnv):
                                   self.gen)
             self.disturbances.reset(self.backend, env_ids)
         self.task.reset(self, env_ids)
+        # Finite differences of the last episode's motion must not reach the new one (the
+        # balance assist reads the feet's velocity before the first step).
+        self.body_lin_vel[env_ids] = 0.0
         self.episode_length_buf[env_ids] = 0
         self.actions[env_ids] = 0.0
         self.targets[env_ids] = self.action_offset
