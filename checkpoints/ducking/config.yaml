@@ -1,6 +1,6 @@
 task: ducking
 num_envs: 256
-iterations: 5000
+iterations: 6000
 seed: 0
 num_steps_per_env: 24
 save_interval: 25
