@@ -8,6 +8,7 @@ import torch
 from sparsetrav.core.env import EnvConfig, RewardTerm, SparsetravEnv, Task, TaskConfig
 from sparsetrav.core.env.randomization import perturb_initial_state
 from sparsetrav.core.learn.train_config import TrainConfig
+from sparsetrav.core.sim.backend import SimConfig
 
 
 class Stand(Task):
@@ -105,3 +106,32 @@ def test_rollout_reports_terms_and_writes_plot(tmp_path):
     assert summary["terminations"].get("time_out", 0) > 0
     assert (tmp_path / "rewards.png").stat().st_size > 1000
     assert json.loads((tmp_path / "rollout.json").read_text())["steps"] == 30
+
+
+@pytest.mark.parametrize("speed, max_qvel", [
+    (5000.0, 200.0),  # MuJoCo resets the MjData itself (bad qacc warning, status 0)
+    (60.0, 40.0),     # finite, no MuJoCo warning: above sim.max_qvel
+])
+def test_a_blown_up_state_is_diverged_its_step_pays_nothing_and_the_others_go_on(speed,
+                                                                                 max_qvel):
+    """An env whose physics blew up ends its episode as ``diverged``: that step's terms
+    are dropped from the reward and from the episode logs, the other env is untouched."""
+    env = _env(num_envs=2, episode_s=1.0, sim=SimConfig(max_qvel=max_qvel))
+    env.step(torch.zeros(2, env.num_actions))
+    qvel = env.backend.qvel.clone()
+    qvel[0, 6:] = speed  # [rad/s]
+    env.backend.set_state(None, env.backend.qpos.clone(), qvel)
+    _, reward, done, extras = env.step(torch.zeros(2, env.num_actions))
+    assert done.tolist() == [True, False]
+    assert reward[0] == 0.0 and reward[1] > 0.0  # alive pays 1/s to the healthy env
+    assert extras["log"]["Episode_Termination/diverged"] == 1.0
+    # 1/s for the first of its two steps, nothing for the diverged one: 0.5/s.
+    assert abs(extras["log"]["Episode_Reward/alive"].item() - 0.5) < 1e-6
+    assert env.episode_length_buf.tolist() == [0, 2]
+    _, _, done, _ = env.step(torch.zeros(2, env.num_actions))  # the reset env goes on
+    assert not done.any()
+
+
+def test_bad_max_qvel_names_the_field():
+    with pytest.raises(ValueError, match=r"sim\.max_qvel"):
+        SimConfig(max_qvel=0.0)

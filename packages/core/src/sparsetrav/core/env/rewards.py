@@ -66,9 +66,12 @@ class RewardManager:
         self.step_terms = torch.zeros(num_envs, n, device=device)
         self.episode_sums = torch.zeros(num_envs, n, device=device)
 
-    def compute(self, env, failed: torch.Tensor | None = None) -> torch.Tensor:
+    def compute(self, env, failed: torch.Tensor | None = None,
+                void: torch.Tensor | None = None) -> torch.Tensor:
         """Weighted sum (N,) of this step; ``failed`` (N,) bool marks episodes ending in a
-        failure now (they forfeit their ``forfeit_on_failure`` terms)."""
+        failure now (they forfeit their ``forfeit_on_failure`` terms); ``void`` (N,) bool
+        marks envs whose step is not physics (diverged): their terms are zero, in the sum
+        and in the episode logs."""
         for i, term in enumerate(self.terms):
             value = term.fn(env)
             if value.shape != self.step_terms.shape[:1]:
@@ -76,6 +79,8 @@ class RewardManager:
                                  f" expected ({self.step_terms.shape[0]},)")
             scale = term.weight * (self.dt if term.dt_scaled else 1.0)
             self.step_terms[:, i] = value.to(self.step_terms.dtype) * scale
+        if void is not None:
+            self.step_terms[void] = 0.0
         if self.forfeited.any():
             k = len(self.terms)
             earned = (self.episode_sums[:, :k] + self.step_terms[:, :k])[:, self.forfeited]

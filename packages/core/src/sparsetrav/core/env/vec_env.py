@@ -224,14 +224,17 @@ class SparsetravEnv(VecEnv):
             sensor.update()
 
         failures = self.task.failures(self)
-        diverged = ~torch.isfinite(self.backend.qpos).all(dim=1)
+        diverged = ~(torch.isfinite(self.backend.qpos).all(dim=1)
+                     & (self.backend.qvel.abs() <= self.env_cfg.sim.max_qvel).all(dim=1))
+        diverged[self.backend.failed_envs().to(diverged.device)] = True
         failures = {**failures, "diverged": diverged}
         failed = torch.zeros(self.num_envs, dtype=torch.bool)
         for mask in failures.values():
             failed |= mask
         self.terminated = failed
         time_out = (self.episode_length_buf >= self.max_episode_length) & ~failed
-        reward = self.rewards.compute(self, failed)
+        # A diverged state's terms measure the solver's blow-up, not the policy: dropped.
+        reward = self.rewards.compute(self, failed, void=diverged)
         reward = torch.nan_to_num(reward, nan=0.0, posinf=0.0, neginf=0.0)
         done = failed | time_out
         # An episode that ends in a failure is no success, whatever it did before.

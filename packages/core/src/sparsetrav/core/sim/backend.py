@@ -44,8 +44,17 @@ class SimConfig:
     nconmax: int = 0
     njmax: int = 0
     cuda_graph: bool = True
+    # A state with any |qvel| above this [rad/s or m/s] is diverged physics, like a
+    # non-finite one: the PM-01's joints are limited to 26-35 rad/s, so 200 is far beyond
+    # anything the robot does. A blown-up jump-up env (2026-12-13) reached finite but
+    # absurd velocities and paid -8e5 per second in limit penalties, one iteration's mean
+    # episode reward -39 000; such a step is ended and its reward dropped (vec_env).
+    max_qvel: float = 200.0
 
     def __post_init__(self) -> None:
+        if not self.max_qvel > 0:
+            raise ValueError(f"sim.max_qvel={self.max_qvel}: must be > 0 (rad/s or m/s above "
+                             "which the physics counts as diverged)")
         if self.dt <= 0:
             raise ValueError(f"sim.dt={self.dt}: the timestep must be positive (seconds)")
         if self.substeps < 1:
@@ -139,6 +148,11 @@ class SimBackend(abc.ABC):
     @abc.abstractmethod
     def reset(self, env_ids: EnvIds = None, keyframe: int | str | None = None) -> None:
         """Reset envs to the model defaults or a keyframe, clearing inputs and time."""
+
+    @abc.abstractmethod
+    def failed_envs(self) -> torch.Tensor:
+        """(k,) long: envs whose physics failed since the previous call (diverged; the
+        env runtime ends their episodes as ``diverged`` and resets them)."""
 
     # -- per-env model fields (domain randomization, terrain variants) -----------
     @abc.abstractmethod

@@ -48,6 +48,9 @@ def _view(array: np.ndarray, device: torch.device) -> torch.Tensor:
 
 # Writable MjData rows of a non-persistent batch: together the full integration
 # state (mjSTATE_INTEGRATION) a step starts from.
+# MuJoCo's warnings whose check resets the MjData (mj_checkPos/Vel/Acc).
+_RESET_WARNINGS = [int(mujoco.mjtWarning.mjWARN_BADQPOS), int(mujoco.mjtWarning.mjWARN_BADQVEL),
+                   int(mujoco.mjtWarning.mjWARN_BADQACC)]
 STATE_FIELDS = ("time", "qpos", "qvel", "act", "qacc_warmstart", "ctrl", "qfrc_applied",
                 "xfrc_applied", "mocap_pos", "mocap_quat", "eq_active", "userdata",
                 "plugin_state", "history", "plastic")
@@ -82,6 +85,7 @@ class CpuBackend(SimBackend):
             for name in ("xpos", "xquat", "site_xpos", "site_xmat", "sensordata", "time")}
         self._fields: dict[str, torch.Tensor] = {}
         self._all = np.arange(num_envs)
+        self._reset_warnings = np.zeros(num_envs, dtype=np.int64)
         self.reset()
 
     @property
@@ -101,8 +105,15 @@ class CpuBackend(SimBackend):
         return self._output(name)
 
     def failed_envs(self) -> torch.Tensor:
-        """Envs whose last call failed (diverged physics); the runtime resets them."""
-        return torch.from_numpy(np.flatnonzero(np.asarray(self._batch.status) != 0))
+        """Envs whose last call failed, or whose state MuJoCo reset since the previous
+        call. MuJoCo answers a bad qpos, qvel or qacc by resetting that MjData to the
+        model's defaults and counting a warning, with status 0: a blown-up jump-up env
+        (2026-12-13) went on from the default pose at the origin, inside the ladder."""
+        counts = self._batch.warning[:, _RESET_WARNINGS, 1].sum(axis=1)
+        rose = counts > self._reset_warnings
+        self._reset_warnings = counts.copy()
+        failed = (np.asarray(self._batch.status) != 0) | rose
+        return torch.from_numpy(np.flatnonzero(failed))
 
     def failure_message(self, env: int) -> str:
         return self._batch.error(int(env))
