@@ -52,9 +52,10 @@ def _gain(channel, values: dict) -> float:
     return 1.0 - float(np.sum(res ** 2) / np.sum(base ** 2))
 
 
-def _check_named_first(name: str, truth: dict, accepted: list, gain: float, oracle: float):
+def _check_named(name: str, truth: dict, accepted: list, gain: float, oracle: float):
+    """The hidden effect is the only name (as in the joint-state sweep), with its values."""
     names = [a.effect.name for a in accepted]
-    assert names and names[0] == name, f"found {names}, hidden {name}"
+    assert names == [name], f"found {names}, hidden {name}"
     first = accepted[0]
     bad = parameters_off_truth(LIBRARY[name], first.values, first.intervals, truth[name])
     assert not bad, bad
@@ -70,7 +71,7 @@ def test_hidden_lidar_effect_is_named(tmp_path, name, seed):
     oracle = _gain(channel, truth)
     assert oracle > 0.2  # a detectable draw
     st = result.states["lidar"]
-    _check_named_first(name, truth, result.accepted, 1.0 - st.heldout_sse / st.start_sse, oracle)
+    _check_named(name, truth, result.accepted, 1.0 - st.heldout_sse / st.start_sse, oracle)
 
 
 def test_lidar_null_log_no_effect(tmp_path):
@@ -83,13 +84,13 @@ def test_lidar_null_log_no_effect(tmp_path):
 @pytest.mark.parametrize("seed", [0, 1, 2])
 @pytest.mark.parametrize("name", LIDAR)
 def test_hidden_lidar_sweep(tmp_path, name, seed):
-    """Blind, every channel: the first name over all channels is the hidden lidar effect."""
+    """Blind, every channel: the only name over all channels is the hidden lidar effect."""
     truth = _draw(name, 10 + seed)
     analysis = analyze_log(_log(tmp_path, truth, 10 + seed))
     st = analysis.result.states["lidar"]
     oracle = _gain(analysis.channels["lidar"], truth)
-    _check_named_first(name, truth, analysis.result.accepted, 1.0 - st.heldout_sse / st.start_sse,
-                       oracle)
+    _check_named(name, truth, analysis.result.accepted, 1.0 - st.heldout_sse / st.start_sse,
+                 oracle)
 
 
 @pytest.mark.benchmark

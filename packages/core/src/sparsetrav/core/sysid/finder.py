@@ -171,8 +171,18 @@ def _search(states: dict[str, ChannelState], pool: list[Effect], accepted: list[
         for chan, effects in by_channel.items():
             st = states[chan]
             start = st.fit.values if st.fit is not None else None
-            fits = fit_many(st.channel, [[*st.effects, e] for e in effects], st.folds,
-                            fixed=st.fixed, start=start)
+            sets = [[*st.effects, e] for e in effects]
+            if st.effects:  # the accepted effects alone, fitted on from where they stand
+                sets.append(list(st.effects))
+            fits = fit_many(st.channel, sets, st.folds, fixed=st.fixed, start=start)
+            if st.effects:
+                # A candidate's joint fit also takes the accepted effects further; those
+                # steps are not its gain. Measured against the accepted effects' own
+                # further fit (a mounting fit still converging credited 0.02-0.035 to a
+                # range noise it never had), which becomes the current fit if better.
+                again = fits.pop()
+                if float(again.fold_sse.sum()) < st.heldout_sse:
+                    st.fit = again
             for effect, fit in zip(effects, fits, strict=True):
                 gain = 1.0 - float(fit.fold_sse.sum()) / max(st.heldout_sse, 1e-300)
                 nparams = len(effect.params)

@@ -66,6 +66,11 @@ CAST_CACHE = 64  # casts kept (a mounting fit casts ~40 rotations; one is ~1 MB)
 KINDS = ("range_bias", "range_spread", "dropout", "spurious", "edge_dropout", "edge_mixed",
          "geometry_roll", "geometry_pitch", "geometry_yaw",
          "frozen")
+COUNT_KINDS = [2, 3, 4, 5]  # dropout, spurious, edge_dropout, edge_mixed: shares of pixels
+# A count kind's floor is at most this many times its binomial spread under the baseline:
+# on null logs the ratio is 0.6-1.6 (edge_mixed, the truth's fused silhouettes), on a
+# mounting log 2.6-3.6 (the hidden rotation's own surface swaps).
+FLOOR_CAP = 2.0
 
 
 def _noise_floor(x: np.ndarray) -> float:
@@ -161,6 +166,13 @@ class LidarChannel(Channel):
                     1.0 / len(frames))
         per_window = len(frames) / len(self._freeze_meas)
         floors[-1] = np.sqrt(share * (1.0 - share) / per_window)
+        # The count kinds' floors at most FLOOR_CAP times their binomial spread under the
+        # baseline: a hidden effect that varies from frame to frame inflates the floor of
+        # its own baseline residual (a mounting rotation's surface swaps: dropout 2.7x,
+        # spurious 3.5x the spread), and a kind so de-weighted let a second, absent name
+        # (spurious returns) trade it for the edge statistics' footprint gap.
+        floors[COUNT_KINDS] = np.minimum(floors[COUNT_KINDS],
+                                         FLOOR_CAP * self._binomial_floors())
         self._scale = floors * np.sqrt(rows / len(use))
 
     @staticmethod
@@ -176,6 +188,20 @@ class LidarChannel(Channel):
             raise LogFormatError(f"log {log.path}: a /lidar/pose is {late:.3f} s from its "
                                  "frame; publish the pose with each frame (within 50 ms)")
         return log.pose_pos[idx], log.pose_quat[idx]
+
+    def _binomial_floors(self) -> np.ndarray:
+        """Of the count kinds (:data:`COUNT_KINDS`), the RMS over analysed frames of their
+        sampling spread under the baseline model: sqrt(sum p (1 - p)) / n over each frame's
+        pixels, p the pixel's expected outcome probability."""
+        m = self._stages.moments(self.base.noise, self._cast(self.base))
+        inner, edge = self._interior.to(torch.float64), self._edge.to(torch.float64)
+        stray = m.valid - m.close
+        var = self._per_frame(torch.stack([m.valid * (1 - m.valid) * inner,
+                                           stray * (1 - stray) * inner,
+                                           m.valid * (1 - m.valid) * edge,
+                                           m.mixed * (1 - m.mixed) * edge], dim=1))
+        n = self._counts[:, [0, 0, 1, 1]]
+        return np.maximum(torch.sqrt((var / n ** 2).mean(dim=0)).numpy(), 1e-9)
 
     def _windowed(self, x: np.ndarray) -> np.ndarray:
         w = self._freeze_windows.astype(int)
