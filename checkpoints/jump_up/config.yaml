@@ -13,5 +13,5 @@ policy:
   init_std: 0.5
   obs_normalization: true
   obs_groups: [proprio, command, privileged]
-task_overrides: [lidar=false, "joint_action_scale=[]"]
+task_overrides: [lidar=false]
 env_overrides: [sim.nthread=1]
