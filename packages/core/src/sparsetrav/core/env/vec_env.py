@@ -224,8 +224,9 @@ class SparsetravEnv(VecEnv):
             sensor.update()
 
         failures = self.task.failures(self)
-        diverged = ~(torch.isfinite(self.backend.qpos).all(dim=1)
-                     & (self.backend.qvel.abs() <= self.env_cfg.sim.max_qvel).all(dim=1))
+        # Non-finite states are the backends' to report (failed_envs); a NaN qvel fails the
+        # comparison too.
+        diverged = ~(self.backend.qvel.abs() <= self.env_cfg.sim.max_qvel).all(dim=1)
         diverged[self.backend.failed_envs().to(diverged.device)] = True
         failures = {**failures, "diverged": diverged}
         failed = torch.zeros(self.num_envs, dtype=torch.bool)

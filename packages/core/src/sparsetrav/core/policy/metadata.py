@@ -51,7 +51,6 @@ def per_joint_scale(scale: float | Sequence[float], joints: int) -> tuple[float,
     return tuple(float(v) for v in scale)
 
 
-
 @dataclass(frozen=True)
 class PolicyMetadata:
     """See the module docstring; lists are plain JSON types (floats, strings)."""

@@ -46,11 +46,11 @@ def _view(array: np.ndarray, device: torch.device) -> torch.Tensor:
         return torch.from_numpy(array)
 
 
-# Writable MjData rows of a non-persistent batch: together the full integration
-# state (mjSTATE_INTEGRATION) a step starts from.
 # MuJoCo's warnings whose check resets the MjData (mj_checkPos/Vel/Acc).
 _RESET_WARNINGS = [int(mujoco.mjtWarning.mjWARN_BADQPOS), int(mujoco.mjtWarning.mjWARN_BADQVEL),
                    int(mujoco.mjtWarning.mjWARN_BADQACC)]
+# Writable MjData rows of a non-persistent batch: together the full integration
+# state (mjSTATE_INTEGRATION) a step starts from.
 STATE_FIELDS = ("time", "qpos", "qvel", "act", "qacc_warmstart", "ctrl", "qfrc_applied",
                 "xfrc_applied", "mocap_pos", "mocap_quat", "eq_active", "userdata",
                 "plugin_state", "history", "plastic")
