@@ -24,6 +24,10 @@ def test_hanging_robot_targets_the_bar_it_hangs_from(make_env):
 def test_fall_costs_and_progress_pays_only_while_hooked(make_env):
     env = make_env(Brachiate, BrachiateConfig, num_envs=2)
     task = env.task
+    terms = {t.name: t for t in task.reward_terms()}
+    # Dropping off costs twice a stagnation (module docstring), per event, not per second.
+    assert terms["fall"].weight == -400.0 and terms["stagnation"].weight == -200.0
+    assert not terms["fall"].dt_scaled and not terms["stagnation"].dt_scaled
     assert task.fall(env).tolist() == [0.0, 0.0]  # hanging start
     # Drop env 1 to the floor, unhooked: it has fallen, and moving toward the goal in that
     # state pays no progress.

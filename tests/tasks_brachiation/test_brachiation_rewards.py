@@ -126,6 +126,32 @@ def test_jump_up_hold_and_hang_bonus_need_hold_time(jump_up):
         assert (task.hang_bonus(env) == expected).all(), step
 
 
+def test_jump_up_success_is_the_suites_up_a_swinging_hang_counts(jump_up):
+    """Success = hanging ``success_hang_s`` in a row (the sim-to-sim suite's "Up"); the hang
+    bonus alone asks for stillness. Env 0 swings at 1 m/s, env 1 hangs still."""
+    env, task = jump_up, jump_up.task
+    _hang(env)
+    qvel = torch.zeros_like(env.backend.qvel)
+    qvel[0, 0] = 1.0  # base x speed above still_speed (0.5 m/s)
+    env.backend.set_state(None, env.backend.qpos.clone(), qvel)
+    task.observe(env)
+    assert task.contacts.hanging.all()
+    need = math.ceil(task.config.success_hang_s / env.dt - 1e-9)
+    hold = math.ceil(task.config.hold_s / env.dt)
+    task.begin(env, torch.arange(2))
+    for step in range(need):
+        assert not task.success(env).any(), step
+        task.bookkeep(env)
+        if step + 1 >= hold:
+            assert task.hang_bonus(env).tolist() == [0.0, 1.0], step
+    assert task.success(env).all()
+    # One step without the hang resets the run: success needs the hang in a row.
+    task.begin(env, torch.arange(2))
+    for step in range(2 * need):
+        task.contacts.hanging[:] = step != need - 1
+        task.bookkeep(env)
+        assert task.success(env).all() == (step >= 2 * need - 1), step
+
 def test_jump_up_progress_torso_counts_2cm_steps(jump_up):
     env, task = jump_up, jump_up.task
     task.begin(env, torch.arange(2))

@@ -26,10 +26,13 @@ term (weight, per second × dt or per event): definition
 - progress_base, progress_hand_l, progress_hand_r (5 each, per event): +1 per
   2 cm of new closest planar approach to the goal (base; each hook's cup).
 - stagnation (−200, per event): 1 on the step the episode ends by stagnation.
-- fall (−200, per event; NOT in the paper's table): 1 on the step the robot drops
+- fall (−400, per event; NOT in the paper's table): 1 on the step the robot drops
   off. Without it, and with progress paid in free fall, PPO learned to fling the
   hooks at the goal and drop (30-min run, 2026-12-13): progress now pays only
-  while a hook holds a bar, and dropping off costs what stagnating costs.
+  while a hook holds a bar. Dropping off costs twice what stagnating costs: at
+  −200 each, hanging still until stagnation and flinging the hooks ended the same,
+  and the session-4 run dropped off in 81 % of its episodes (terms at 2.6 M
+  steps); a hook held must be worth more than a hook thrown.
 
 Goal tracking is dense and always on (no time gate); progress counts from
 the reset distance (:mod:`~sparsetrav.tasks.brachiation.progress`).
@@ -66,7 +69,7 @@ class BrachiateConfig(LadderTaskConfig):
     goal_tracking: float = 10.0
     progress: float = 5.0
     stagnation: float = -200.0
-    fall: float = -200.0
+    fall: float = -400.0
     """Per event, on the step the robot drops off (our addition, see the module docstring)."""
 
     def __post_init__(self) -> None:

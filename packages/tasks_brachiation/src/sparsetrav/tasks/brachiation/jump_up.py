@@ -15,7 +15,13 @@ Nominal pose
     the student's action space (``action_space.json`` of the run).
 Curriculum
     Ladder height (the default :class:`LadderConfig` curriculum). Success =
-    a stable hang held for ``success_hang_s`` at some point of the episode.
+    hanging (both hooks at a bar and loaded, no foot in contact) for
+    ``success_hang_s`` in a row at some point of the episode: the sim-to-sim
+    suite's "Up" (``core.evaluate.scoring``), so the curriculum advances on what
+    the evaluation scores. Stillness is not part of it: until session 6 success
+    also asked for base speed < ``still_speed`` for 1 s, which no jump-up run
+    reached in 8 M steps (a scripted hang swings at up to 1.4 m/s), so the
+    level never left 0; the hang bonus still pays the stable hang.
     Added to the paper's: a start curriculum. The paper's initial base pose spread
     (±0.5 m) around a start 0.35 m behind the bar asks a standing robot to walk
     and hop to the bar before any hang can pay. At level 0 the robot starts at
@@ -95,8 +101,9 @@ class JumpUpConfig(LadderTaskConfig):
     """Contact must last this long to count as sustained grasp / stable hang [s]."""
     still_speed: float = 0.5
     """Base speed below which a hang counts as stable [m/s]."""
-    success_hang_s: float = 1.0
-    """A stable hang this long makes the episode a success [s]."""
+    success_hang_s: float = 0.5
+    """Hanging this long in a row makes the episode a success [s] (= the sim-to-sim
+    suite's ``up_hold_s``)."""
     hand_tracking: float = 5.0
     torso_tracking: float = 5.0
     progress: float = 2.0
@@ -127,6 +134,7 @@ class JumpUp(LadderTask):
         self.progress = ClosestApproach(n, 3, self.config.progress_step_m)
         self.grasp_steps = torch.zeros(n, dtype=torch.long)
         self.hang_steps = torch.zeros(n, dtype=torch.long)
+        self.stable_hang_steps = torch.zeros(n, dtype=torch.long)
         self.best_hang_steps = torch.zeros(n, dtype=torch.long)
         self.weight = float(env.model.body_subtreemass[env.ids.base]) * GRAVITY
 
@@ -156,6 +164,7 @@ class JumpUp(LadderTask):
         self.progress.reset(env_ids, self.tracked_distance(env)[env_ids])
         self.grasp_steps[env_ids] = 0
         self.hang_steps[env_ids] = 0
+        self.stable_hang_steps[env_ids] = 0
         self.best_hang_steps[env_ids] = 0
 
     def torso_distance(self, env) -> torch.Tensor:
@@ -175,7 +184,8 @@ class JumpUp(LadderTask):
         self.progress.update(self.tracked_distance(env))
         self.grasp_steps = torch.where(c.hand_at_bar.all(dim=1), self.grasp_steps + 1, 0)
         still = torch.linalg.norm(env.backend.qvel[:, :3], dim=1) < self.config.still_speed
-        self.hang_steps = torch.where(c.hanging & still, self.hang_steps + 1, 0)
+        self.hang_steps = torch.where(c.hanging, self.hang_steps + 1, 0)
+        self.stable_hang_steps = torch.where(c.hanging & still, self.stable_hang_steps + 1, 0)
         self.best_hang_steps = torch.maximum(self.best_hang_steps, self.hang_steps)
 
     def held_for(self, steps: torch.Tensor, env) -> torch.Tensor:
@@ -208,7 +218,7 @@ class JumpUp(LadderTask):
         return self.held_for(self.grasp_steps, env).double()
 
     def hang_bonus(self, env) -> torch.Tensor:
-        return self.held_for(self.hang_steps, env).double()
+        return self.held_for(self.stable_hang_steps, env).double()
 
     def reward_terms(self) -> list[RewardTerm]:
         c = self.config
