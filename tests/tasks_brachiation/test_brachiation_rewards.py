@@ -82,6 +82,29 @@ def test_stagnation_terminates_away_from_the_goal_only(brachiate):
     assert not task.failures(env)["stagnation"].any()
 
 
+def test_brachiate_success_is_the_goal_reached_while_hanging_and_it_sticks(brachiate):
+    """The suite's "Brach": base within goal_radius while hanging, at any step; env 1 is at
+    the goal but not hanging (hooks unloaded), so it does not count."""
+    env, task = brachiate, brachiate.task
+    task.begin(env, torch.arange(2))
+    assert task.contacts.hanging.all()  # the settled hanging start
+    r = task.config.goal_radius
+    task.goal.goal_xy[:] = env.base_pos[:, :2] + torch.tensor([2.0 * r, 0.0],
+                                                              dtype=torch.float64)
+    task.bookkeep(env)
+    assert not task.success(env).any()  # hanging, but twice the radius away
+    task.goal.goal_xy[:] = env.base_pos[:, :2] + torch.tensor([0.5 * r, 0.0],
+                                                              dtype=torch.float64)
+    task.contacts.hanging[1] = False
+    task.bookkeep(env)
+    assert task.success(env).tolist() == [True, False]
+    task.goal.goal_xy[:] += torch.tensor([3.0 * r, 0.0], dtype=torch.float64)  # moved on
+    task.bookkeep(env)
+    assert task.success(env).tolist() == [True, False]  # reached once is reached
+    task.begin(env, torch.arange(2))
+    assert not task.success(env).any()  # a new episode starts unreached
+
+
 # -- jump-up (hanging states from the same settle routine the hanging tasks use) ---------
 @pytest.fixture
 def jump_up(make_env):

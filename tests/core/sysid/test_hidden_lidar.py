@@ -55,6 +55,9 @@ def _gain(channel, values: dict) -> float:
 def _check_named(name: str, truth: dict, accepted: list, gain: float, oracle: float):
     """The hidden effect is the only name (as in the joint-state sweep), with its values."""
     names = [a.effect.name for a in accepted]
+    # One line per log for the sweep's record (shown with -s or on failure).
+    print(f"hidden {truth}; named {[(a.effect.name, a.values) for a in accepted]}; "
+          f"gain {gain:.3f}, oracle {oracle:.3f}")
     assert names == [name], f"found {names}, hidden {name}"
     first = accepted[0]
     bad = parameters_off_truth(LIBRARY[name], first.values, first.intervals, truth[name])

@@ -2,10 +2,17 @@
 
 Rows are frame statistics, each computed the same way on a measured frame and
 predicted for the candidate model at the same pose. The prediction casts the
-candidate's rays through the simulator's own :class:`TrainingNoise` (beam
-dither and mounting rotation; the same dither draws for every candidate) and
-takes the expected outcome of its per-pixel range stages in closed form
-(:mod:`.expected`), so finite differences see the parameter, not the dice. Pixel
+beam footprint (:class:`~.footprint.FootprintLidar`: 16 rays fused per pixel,
+the same draws for every candidate) and takes the expected outcome of the
+candidate's per-pixel range stages on it in closed form (:mod:`.expected`), so
+finite differences see the parameter, not the dice. A mounting rotation
+changes the statistics through the simulator's single-ray cast
+(:class:`TrainingNoise`, 16 times cheaper; a mounting fit casts ~40
+rotations): the prediction at rotation R is the footprint's at the baseline
+mounting plus the single-ray statistics' change from the baseline mounting to
+R (exact at the baseline mounting; first order in the footprint's change with
+the rotation). Without the footprint the fits of the edge effects took up the
+single ray's missing one (edge bleed 12-18 % low, docs/sysid.md). Pixel
 classes come from a clean cast at the logged pose: interior (an in-gate return,
 no depth edge), edge (the training model's own edge test); only those pixels
 are read.
@@ -45,6 +52,7 @@ from sparsetrav.perception.effects.expected import (
     freeze_share,
     point_moments,
 )
+from sparsetrav.perception.effects.footprint import FootprintLidar
 from sparsetrav.perception.effects.replay import FrameCaster, gate, quat_to_mat, replay_config
 from sparsetrav.perception.lidar.grid_ops import max_neighbour_gap
 from sparsetrav.perception.lidar.noise_base import CleanModel
@@ -63,6 +71,11 @@ MAX_FRAMES = 80  # analysed frames, evenly spread (the benchmark's 60 s log has 
 FREEZE_WINDOW_S = 1.0
 SEED = 12345  # the fixed draws every candidate shares (beam dither; range noise: SEED + 1)
 CAST_CACHE = 64  # casts kept (a mounting fit casts ~40 rotations; one is ~1 MB)
+FOOTPRINT_CACHE = 16  # footprint casts kept (one per cone grid point)
+# Footprint casts at cones on a grid of this share of the baseline's cone, the statistics
+# interpolated linearly between them: a cast is 16 rays a pixel (~1 s), and an edge-bleed
+# fit with its bootstrap probes ~20 distinct cones (the lidar finder took 3x as long).
+CONE_GRID = 0.1
 KINDS = ("range_bias", "range_spread", "dropout", "spurious", "edge_dropout", "edge_mixed",
          "geometry_roll", "geometry_pitch", "geometry_yaw",
          "frozen")
@@ -148,6 +161,7 @@ class LidarChannel(Channel):
         self.joint = np.concatenate([np.tile(np.arange(k), len(use)), np.full(n_win, k)])
         self._num_frames_all = len(frames)
         self._casts: OrderedDict[tuple, Footprint] = OrderedDict()
+        self._footprints: OrderedDict[tuple, Footprint] = OrderedDict()
         # One fixed normal per pixel: the Gaussian range noise of every candidate.
         z = torch.randn(self._r0.shape, generator=torch.Generator().manual_seed(SEED + 1),
                         dtype=torch.float64)
@@ -193,7 +207,7 @@ class LidarChannel(Channel):
         """Of the count kinds (:data:`COUNT_KINDS`), the RMS over analysed frames of their
         sampling spread under the baseline model: sqrt(sum p (1 - p)) / n over each frame's
         pixels, p the pixel's expected outcome probability."""
-        m = self._stages.moments(self.base.noise, self._cast(self.base))
+        m = self._stages.moments(self.base.noise, self._footprint(self.base))
         inner, edge = self._interior.to(torch.float64), self._edge.to(torch.float64)
         stray = m.valid - m.close
         var = self._per_frame(torch.stack([m.valid * (1 - m.valid) * inner,
@@ -277,28 +291,78 @@ class LidarChannel(Channel):
             cfg = effect.apply_lidar(cfg, effect.check(params))
         return cfg
 
+    @staticmethod
+    def _cached(cache: OrderedDict, key: tuple, size: int, make) -> Footprint:
+        if key in cache:
+            cache.move_to_end(key)
+            return cache[key]
+        cache[key] = make()
+        if len(cache) > size:
+            cache.popitem(last=False)
+        return cache[key]
+
     def _cast(self, cfg: LidarConfig) -> Footprint:
-        """The cast of ``cfg``'s rays (beam dither and mounting, through the simulator's own
-        :class:`TrainingNoise`, same dither draws for every candidate), cached."""
+        """The single-ray cast of ``cfg``'s rays (beam dither and mounting, through the
+        simulator's own :class:`TrainingNoise`, same dither draws for every candidate)."""
         n = cfg.noise
+
+        def make() -> Footprint:
+            gen = torch.Generator().manual_seed(SEED)
+            noise = TrainingNoise(n, self.directions, self.caster.num_frames, self.gate, gen)
+            return Footprint(self.caster.cast(noise)[0][..., 0], self._index, n.max_range)
+
         key = (n.cone_angle, n.calib_fixed_rpy, n.max_range)
-        if key in self._casts:
-            self._casts.move_to_end(key)
-            return self._casts[key]
-        gen = torch.Generator().manual_seed(SEED)
-        noise = TrainingNoise(n, self.directions, self.caster.num_frames, self.gate, gen)
-        foot = Footprint(self.caster.cast(noise)[0][..., 0], self._index, n.max_range)
-        self._casts[key] = foot
-        if len(self._casts) > CAST_CACHE:
-            self._casts.popitem(last=False)
-        return foot
+        return self._cached(self._casts, key, CAST_CACHE, make)
+
+    def _footprint(self, cfg: LidarConfig) -> Footprint:
+        """The fused beam-footprint cast of ``cfg`` (:class:`FootprintLidar`, same draws for
+        every candidate) at ``cfg``'s own mounting."""
+        n = cfg.noise
+
+        def make() -> Footprint:
+            gen = torch.Generator().manual_seed(SEED)
+            ids = torch.arange(self.caster.num_frames)
+            model = FootprintLidar(n, self.directions, len(ids), self.gate, gen)
+            dist, geom = self.caster.cast(model)
+            return Footprint(model.fused(ids, dist, geom)[0], self._index, n.max_range)
+
+        key = (n.cone_angle, n.calib_fixed_rpy, n.max_range)
+        return self._cached(self._footprints, key, FOOTPRINT_CACHE, make)
+
+    def _footprint_stats(self, cfg: LidarConfig) -> np.ndarray:
+        """Frame statistics of ``cfg``'s stages on the footprint, linear in the cone between
+        the :data:`CONE_GRID` points around ``cfg``'s (exact on them)."""
+        base_cone = self.base.noise.cone_angle
+        if base_cone <= 0.0:
+            return self._stats(self._stages.moments(cfg.noise, self._footprint(cfg)))
+        u = cfg.noise.cone_angle / (base_cone * CONE_GRID)
+        k = int(np.floor(u + 1e-9))
+        w = u - k
+        out = 0.0
+        for point, weight in ((k, 1.0 - w), (k + 1, w)):
+            if weight <= 1e-9:
+                continue
+            at = dataclasses.replace(cfg, noise=dataclasses.replace(
+                cfg.noise, cone_angle=point * CONE_GRID * base_cone))
+            out = out + weight * self._stats(self._stages.moments(cfg.noise,
+                                                                  self._footprint(at)))
+        return out
 
     def predict(self, cfg: LidarConfig) -> tuple[np.ndarray, np.ndarray]:
-        """(stats (F, K-1), frozen share per window) of the model ``cfg``: its cast, then the
-        expected per-pixel outcomes of its range stages (:mod:`.expected`)."""
-        m = self._stages.moments(cfg.noise, self._cast(cfg))
-        frozen = freeze_share(cfg.noise, self._num_frames_all).numpy()
-        return self._stats(m), self._windowed(frozen)
+        """(stats (F, K-1), frozen share per window) of the model ``cfg``: the expected
+        per-pixel outcomes of its range stages (:mod:`.expected`) on the beam footprint at
+        the baseline mounting, moved by the single-ray statistics' change to ``cfg``'s
+        mounting (the module docstring)."""
+        noise = cfg.noise
+        mounted = noise.calib_fixed_rpy != self.base.noise.calib_fixed_rpy
+        home = dataclasses.replace(cfg, noise=dataclasses.replace(
+            noise, calib_fixed_rpy=self.base.noise.calib_fixed_rpy))
+        stats = self._footprint_stats(home)
+        if mounted:
+            stats = (stats + self._stats(self._stages.moments(noise, self._cast(cfg)))
+                     - self._stats(self._stages.moments(noise, self._cast(home))))
+        frozen = freeze_share(noise, self._num_frames_all).numpy()
+        return stats, self._windowed(frozen)
 
     def residuals(self, candidates: Sequence[Mapping]) -> np.ndarray:
         out = np.zeros((len(candidates), self.times.size))

@@ -5,15 +5,17 @@ commands, battery) gets a ladder scene added 6 m in front of the stand (bars,
 rails, posts, a wall; static, group 0, out of the robot's reach) and 10 Hz
 ``/lidar/points`` + ``/lidar/pose`` of an E1R walked under it.
 
-Truth: every pixel's footprint is the validation model's (16 stratified rays
-in the beam cone, inverse-square fusion), followed by the training model's
-per-pixel stages at the baseline's values with the hidden lidar effects
-applied (range noise and bias, edge drop and mix, outliers, freezes, mounting
-error); the validation model's own edge ramp and spurious draws are off, as
-the training stages carry those artifacts. The baseline the log declares
-(``lidar`` in ``/sparsetrav/config``) is the training model alone, so the two
-differ only by the beam footprint, as a real sensor differs from the model.
-Nuisances: pose noise (the state estimate), range quantization.
+Truth (:class:`~.footprint.FootprintLidar`): every pixel's footprint is the
+validation model's (16 stratified rays in the beam cone, inverse-square
+fusion), followed by the training model's per-pixel stages at the baseline's
+values with the hidden lidar effects applied (range noise and bias, edge drop
+and mix, outliers, freezes, mounting error); the validation model's own edge
+ramp and spurious draws are off, as the training stages carry those artifacts.
+The baseline the log declares (``lidar`` in ``/sparsetrav/config``) is the
+training model, which the simulator runs with one dithered ray a pixel; the
+replay casts the footprint for it (``channel``), as it would for a real
+sensor's frames. Nuisances: pose noise (the state estimate), range
+quantization, and the truth's own footprint draws (jittered afresh per frame).
 """
 
 from __future__ import annotations
@@ -30,10 +32,9 @@ import torch
 from sparsetrav.core.config.schema import to_data
 from sparsetrav.core.sysid.library import load_library
 from sparsetrav.core.sysid.synth import SynthConfig, synthesize
+from sparsetrav.perception.effects.footprint import FootprintLidar
 from sparsetrav.perception.effects.library import CHANNEL
 from sparsetrav.perception.effects.replay import FrameCaster, gate, replay_config
-from sparsetrav.perception.lidar.noise_training import TrainingNoise
-from sparsetrav.perception.lidar.noise_validation import ValidationNoise, ValidationNoiseConfig
 from sparsetrav.perception.lidar.raycast import LidarConfig
 from sparsetrav.perception.lidar.scan_pattern import ray_directions
 
@@ -59,34 +60,6 @@ class LidarSynthConfig:
     pose_noise_rad: float = 1e-3
     range_quant: float = 1e-3
     baseline: LidarConfig = dataclasses.field(default_factory=LidarConfig)
-
-
-class TruthLidar:
-    """The truth model: validation footprint, then the training model's per-pixel stages."""
-
-    def __init__(self, cfg: LidarConfig, directions: torch.Tensor, n: int,
-                 generator: torch.Generator) -> None:
-        gate_ = cfg.range_gate
-        self.train = TrainingNoise(dataclasses.replace(cfg.noise, cone_angle=0.0), directions,
-                                   n, gate_, generator)
-        foot = ValidationNoiseConfig(cone_angle=cfg.noise.cone_angle, edge_peak_prob=0.0,
-                                     range_sigma=0.0, spurious_prob=0.0)
-        # Fused but not gated: the training stages see distances beyond the gate, as in the
-        # simulator (the sensor gates last). Gated here, every pixel next to a surface past
-        # 1.5 m was an edge mixed towards max_range: at silhouettes the truth dropped what
-        # the model mixed (edge returns pulled far: 4% measured, 10% predicted).
-        self.foot = ValidationNoise(foot, directions, n, (0.0, math.inf), generator)
-
-    def rays(self, ids):
-        offset, mount, _ = self.train.rays(ids)
-        return offset, mount, self.foot.rays(ids)[2]
-
-    def ranges(self, ids, dist, geom):
-        fused, g = self.foot.ranges(ids, dist, geom)
-        return self.train.ranges(ids, fused[..., None], g[..., None])
-
-    def freeze(self, ids):
-        return self.train.freeze(ids)
 
 
 def add_ladder(spec: mujoco.MjSpec, cfg: LidarSynthConfig) -> None:
@@ -151,7 +124,7 @@ class _LidarExtra:
 
         caster = FrameCaster(model, pos, quat_to_mat(quat), dirs)
         gen = torch.Generator().manual_seed(self.seed)
-        truth = TruthLidar(self.truth, dirs, len(t), gen)
+        truth = FootprintLidar(self.truth.noise, dirs, len(t), self.truth.range_gate, gen)
         dist, geom = caster.cast(truth)
         r, _ = truth.ranges(torch.arange(len(t)), dist, geom)
         r = gate(r, scan.range_gate)

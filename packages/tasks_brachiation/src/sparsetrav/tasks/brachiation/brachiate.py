@@ -10,7 +10,11 @@ Command
     level, n bars; so ``1 .. n-2`` from level 1); the trigger stays 0.
 Curriculum
     Bar spacing up and bar width down (:data:`BRACHIATION_LADDER`); success =
-    base within ``goal_radius`` of the goal at the episode's end. The goal's
+    the base came within ``goal_radius`` of the goal while hanging (both hooks
+    loaded, feet free) at some step of the episode: the sim-to-sim suite's
+    "Brach" (the traverse task's jump-down trigger). Until session 6 it was the
+    base at the goal at the episode's end with a hook on a bar, which also
+    asked for 10 s of hanging on after the goal. The goal's
     distance in bars also grows with the level (``goal_curriculum``; our
     addition): at level 0 the goal is the next bar, one swing away. With
     goals up to six bars away from the start no episode succeeded in 4 M steps
@@ -87,6 +91,7 @@ class Brachiate(LadderTask):
     def setup_task(self, env) -> None:
         self.progress = ClosestApproach(env.num_envs, 3, self.config.progress_step_m)
         self.stagnated = torch.zeros(env.num_envs, dtype=torch.bool)
+        self.reached = torch.zeros(env.num_envs, dtype=torch.bool)
 
     # -- episodes -----------------------------------------------------------------
     def reset(self, env, env_ids: torch.Tensor) -> None:
@@ -108,6 +113,7 @@ class Brachiate(LadderTask):
         """Start the progress bookkeeping of ``env_ids`` from the current state."""
         self.progress.reset(env_ids, self.tracked_distance(env)[env_ids])
         self.stagnated[env_ids] = False
+        self.reached[env_ids] = False
 
     def tracked_distance(self, env) -> torch.Tensor:
         """(N, 3) planar goal distance of the base and the two hook cups [m]."""
@@ -125,7 +131,9 @@ class Brachiate(LadderTask):
         self.progress.update(self.tracked_distance(env),
                              active=self.contacts.hand_at_bar.any(dim=1))
         idle_s = self.progress.steps_since.double() * env.dt
-        self.stagnated = (idle_s > self.config.stagnation_s) & ~self.at_goal(env)
+        at_goal = self.at_goal(env)
+        self.stagnated = (idle_s > self.config.stagnation_s) & ~at_goal
+        self.reached |= at_goal & self.contacts.hanging
 
     # -- rewards ----------------------------------------------------------------------
     def goal_tracking(self, env) -> torch.Tensor:
@@ -167,4 +175,4 @@ class Brachiate(LadderTask):
         return {"fell": self.dropped(env), "stagnation": self.stagnated.clone()}
 
     def success(self, env) -> torch.Tensor:
-        return self.at_goal(env) & self.contacts.hand_at_bar.any(dim=1)
+        return self.reached.clone()
