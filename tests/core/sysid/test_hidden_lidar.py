@@ -79,8 +79,27 @@ def test_hidden_lidar_effect_is_named(tmp_path, name, seed):
 
 def test_lidar_null_log_no_effect(tmp_path):
     """No hidden effect, nuisances and the truth's 16-ray footprint on: no lidar name."""
-    _, result = _lidar_search(_log(tmp_path, {}, 31))
+    channel, result = _lidar_search(_log(tmp_path, {}, 31))
     assert result.accepted == [] and result.withdrawn == []
+    # The replay casts the footprint: on a null log the count kinds it moves are centred
+    # (mean baseline residual over 80 frames, in noise floors: SE ~0.11; measured <= 0.11
+    # on seeds 31 and 32), where the simulator's single dithered ray is off by over a floor
+    # (edge_dropout +1.18, edge_mixed -1.17; docs/sysid.md "The beam footprint").
+    kinds = list(channel.row_names)
+    base = channel.residuals([{}])[0]
+    mean = {k: float(base[channel.joint == kinds.index(k)].mean())
+            for k in ("dropout", "edge_dropout", "edge_mixed")}
+    assert all(abs(m) < 0.4 for m in mean.values()), mean
+    single, frozen = channel.predict(channel.base, footprint=False)
+    res = channel.residuals_of(single, frozen)
+    gap = {k: float(res[channel.joint == kinds.index(k)].mean())
+           for k in ("edge_dropout", "edge_mixed")}
+    assert gap["edge_dropout"] > 0.8 and gap["edge_mixed"] < -0.8, gap
+    # Continuous at the baseline mounting (finite differences start there): a 1e-7 rad
+    # rotation moves the prediction by the single ray's change only, ~0 here.
+    tiny = channel.residuals([{"lidar_mount_miscalibration":
+                               {"roll": 1e-7, "pitch": 0.0, "yaw": 0.0}}])[0]
+    assert np.abs(tiny - base).max() < 1e-3
 
 
 @pytest.mark.benchmark
@@ -100,4 +119,5 @@ def test_hidden_lidar_sweep(tmp_path, name, seed):
 def test_lidar_null_sweep(tmp_path):
     names = [[e["name"] for e in analyze_log(_log(tmp_path, {}, 200 + s)).summary["effects"]]
              for s in range(20)]
+    print(f"null sweep: {sum(n == [] for n in names)}/20 no effect; named {names}")
     assert sum(n == [] for n in names) >= 19, names

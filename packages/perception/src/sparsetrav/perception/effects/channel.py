@@ -5,14 +5,15 @@ predicted for the candidate model at the same pose. The prediction casts the
 beam footprint (:class:`~.footprint.FootprintLidar`: 16 rays fused per pixel,
 the same draws for every candidate) and takes the expected outcome of the
 candidate's per-pixel range stages on it in closed form (:mod:`.expected`), so
-finite differences see the parameter, not the dice. A mounting rotation
-changes the statistics through the simulator's single-ray cast
-(:class:`TrainingNoise`, 16 times cheaper; a mounting fit casts ~40
-rotations): the prediction at rotation R is the footprint's at the baseline
-mounting plus the single-ray statistics' change from the baseline mounting to
-R (exact at the baseline mounting; first order in the footprint's change with
-the rotation). Without the footprint the fits of the edge effects took up the
-single ray's missing one (edge bleed 12-18 % low, docs/sysid.md). Pixel
+finite differences see the parameter, not the dice. The footprint is cast
+once, at the baseline's mounting and beam cone; a candidate's other mounting
+rotation or wider cone changes the statistics through the simulator's
+single-ray cast (:class:`TrainingNoise`, 16 times cheaper; a mounting fit
+casts ~40 rotations, an edge-bleed fit ~20 cones): its prediction is the
+footprint's plus the single-ray statistics' change from the baseline geometry
+to its own (exact at the baseline geometry, first order away from it). Without
+the footprint the fits of the edge effects took up the single ray's missing
+one (edge bleed 12-18 % low, docs/sysid.md). Pixel
 classes come from a clean cast at the logged pose: interior (an in-gate return,
 no depth edge), edge (the training model's own edge test); only those pixels
 are read.
@@ -71,11 +72,6 @@ MAX_FRAMES = 80  # analysed frames, evenly spread (the benchmark's 60 s log has 
 FREEZE_WINDOW_S = 1.0
 SEED = 12345  # the fixed draws every candidate shares (beam dither; range noise: SEED + 1)
 CAST_CACHE = 64  # casts kept (a mounting fit casts ~40 rotations; one is ~1 MB)
-FOOTPRINT_CACHE = 16  # footprint casts kept (one per cone grid point)
-# Footprint casts at cones on a grid of this share of the baseline's cone, the statistics
-# interpolated linearly between them: a cast is 16 rays a pixel (~1 s), and an edge-bleed
-# fit with its bootstrap probes ~20 distinct cones (the lidar finder took 3x as long).
-CONE_GRID = 0.1
 KINDS = ("range_bias", "range_spread", "dropout", "spurious", "edge_dropout", "edge_mixed",
          "geometry_roll", "geometry_pitch", "geometry_yaw",
          "frozen")
@@ -161,7 +157,7 @@ class LidarChannel(Channel):
         self.joint = np.concatenate([np.tile(np.arange(k), len(use)), np.full(n_win, k)])
         self._num_frames_all = len(frames)
         self._casts: OrderedDict[tuple, Footprint] = OrderedDict()
-        self._footprints: OrderedDict[tuple, Footprint] = OrderedDict()
+        self._foot: Footprint | None = None
         # One fixed normal per pixel: the Gaussian range noise of every candidate.
         z = torch.randn(self._r0.shape, generator=torch.Generator().manual_seed(SEED + 1),
                         dtype=torch.float64)
@@ -207,7 +203,7 @@ class LidarChannel(Channel):
         """Of the count kinds (:data:`COUNT_KINDS`), the RMS over analysed frames of their
         sampling spread under the baseline model: sqrt(sum p (1 - p)) / n over each frame's
         pixels, p the pixel's expected outcome probability."""
-        m = self._stages.moments(self.base.noise, self._footprint(self.base))
+        m = self._stages.moments(self.base.noise, self._footprint())
         inner, edge = self._interior.to(torch.float64), self._edge.to(torch.float64)
         stray = m.valid - m.close
         var = self._per_frame(torch.stack([m.valid * (1 - m.valid) * inner,
@@ -291,85 +287,61 @@ class LidarChannel(Channel):
             cfg = effect.apply_lidar(cfg, effect.check(params))
         return cfg
 
-    @staticmethod
-    def _cached(cache: OrderedDict, key: tuple, size: int, make) -> Footprint:
-        if key in cache:
-            cache.move_to_end(key)
-            return cache[key]
-        cache[key] = make()
-        if len(cache) > size:
-            cache.popitem(last=False)
-        return cache[key]
-
     def _cast(self, cfg: LidarConfig) -> Footprint:
         """The single-ray cast of ``cfg``'s rays (beam dither and mounting, through the
-        simulator's own :class:`TrainingNoise`, same dither draws for every candidate)."""
+        simulator's own :class:`TrainingNoise`, same dither draws for every candidate),
+        cached."""
         n = cfg.noise
-
-        def make() -> Footprint:
-            gen = torch.Generator().manual_seed(SEED)
-            noise = TrainingNoise(n, self.directions, self.caster.num_frames, self.gate, gen)
-            return Footprint(self.caster.cast(noise)[0][..., 0], self._index, n.max_range)
-
         key = (n.cone_angle, n.calib_fixed_rpy, n.max_range)
-        return self._cached(self._casts, key, CAST_CACHE, make)
+        if key in self._casts:
+            self._casts.move_to_end(key)
+            return self._casts[key]
+        gen = torch.Generator().manual_seed(SEED)
+        noise = TrainingNoise(n, self.directions, self.caster.num_frames, self.gate, gen)
+        foot = Footprint(self.caster.cast(noise)[0][..., 0], self._index, n.max_range)
+        self._casts[key] = foot
+        if len(self._casts) > CAST_CACHE:
+            self._casts.popitem(last=False)
+        return foot
 
-    def _footprint(self, cfg: LidarConfig) -> Footprint:
-        """The fused beam-footprint cast of ``cfg`` (:class:`FootprintLidar`, same draws for
-        every candidate) at ``cfg``'s own mounting."""
-        n = cfg.noise
-
-        def make() -> Footprint:
+    def _footprint(self) -> Footprint:
+        """The fused beam-footprint cast (:class:`FootprintLidar`, fixed draws) at the
+        baseline's mounting and cone; cast on first use."""
+        if self._foot is None:
+            n = self.base.noise
             gen = torch.Generator().manual_seed(SEED)
             ids = torch.arange(self.caster.num_frames)
             model = FootprintLidar(n, self.directions, len(ids), self.gate, gen)
             dist, geom = self.caster.cast(model)
-            return Footprint(model.fused(ids, dist, geom)[0], self._index, n.max_range)
+            self._foot = Footprint(model.fused(ids, dist, geom)[0], self._index, n.max_range)
+        return self._foot
 
-        key = (n.cone_angle, n.calib_fixed_rpy, n.max_range)
-        return self._cached(self._footprints, key, FOOTPRINT_CACHE, make)
-
-    def _footprint_stats(self, cfg: LidarConfig) -> np.ndarray:
-        """Frame statistics of ``cfg``'s stages on the footprint, linear in the cone between
-        the :data:`CONE_GRID` points around ``cfg``'s (exact on them)."""
-        base_cone = self.base.noise.cone_angle
-        if base_cone <= 0.0:
-            return self._stats(self._stages.moments(cfg.noise, self._footprint(cfg)))
-        u = cfg.noise.cone_angle / (base_cone * CONE_GRID)
-        k = int(np.floor(u + 1e-9))
-        w = u - k
-        out = 0.0
-        for point, weight in ((k, 1.0 - w), (k + 1, w)):
-            if weight <= 1e-9:
-                continue
-            at = dataclasses.replace(cfg, noise=dataclasses.replace(
-                cfg.noise, cone_angle=point * CONE_GRID * base_cone))
-            out = out + weight * self._stats(self._stages.moments(cfg.noise,
-                                                                  self._footprint(at)))
-        return out
-
-    def predict(self, cfg: LidarConfig) -> tuple[np.ndarray, np.ndarray]:
+    def predict(self, cfg: LidarConfig, footprint: bool = True
+                ) -> tuple[np.ndarray, np.ndarray]:
         """(stats (F, K-1), frozen share per window) of the model ``cfg``: the expected
-        per-pixel outcomes of its range stages (:mod:`.expected`) on the beam footprint at
-        the baseline mounting, moved by the single-ray statistics' change to ``cfg``'s
-        mounting (the module docstring)."""
-        noise = cfg.noise
-        mounted = noise.calib_fixed_rpy != self.base.noise.calib_fixed_rpy
-        home = dataclasses.replace(cfg, noise=dataclasses.replace(
-            noise, calib_fixed_rpy=self.base.noise.calib_fixed_rpy))
-        stats = self._footprint_stats(home)
-        if mounted:
+        per-pixel outcomes of its range stages (:mod:`.expected`) on the beam footprint,
+        moved by the single-ray statistics' change from the baseline's mounting and cone
+        to ``cfg``'s (the module docstring). ``footprint=False``: on the simulator's own
+        single dithered ray instead (what the training model predicts)."""
+        noise, base = cfg.noise, self.base.noise
+        frozen = self._windowed(freeze_share(noise, self._num_frames_all).numpy())
+        if not footprint:
+            return self._stats(self._stages.moments(noise, self._cast(cfg))), frozen
+        stats = self._stats(self._stages.moments(noise, self._footprint()))
+        if (noise.cone_angle, noise.calib_fixed_rpy) != (base.cone_angle, base.calib_fixed_rpy):
+            home = dataclasses.replace(cfg, noise=dataclasses.replace(
+                noise, cone_angle=base.cone_angle, calib_fixed_rpy=base.calib_fixed_rpy))
             stats = (stats + self._stats(self._stages.moments(noise, self._cast(cfg)))
                      - self._stats(self._stages.moments(noise, self._cast(home))))
-        frozen = freeze_share(noise, self._num_frames_all).numpy()
-        return stats, self._windowed(frozen)
+        return stats, frozen
+
+    def residuals_of(self, stats: np.ndarray, frozen: np.ndarray) -> np.ndarray:
+        """Rows (in noise floors, ordered as :attr:`joint`) of a prediction of
+        :meth:`predict` against the measured frames."""
+        res = np.concatenate([(stats - self._stat_meas).reshape(-1), frozen - self._freeze_meas])
+        return res / self._scale[self.joint]
 
     def residuals(self, candidates: Sequence[Mapping]) -> np.ndarray:
-        out = np.zeros((len(candidates), self.times.size))
-        for i, values in enumerate(candidates):
-            stats, frozen = self.predict(self.config(values))
-            res = np.concatenate([(stats - self._stat_meas).reshape(-1),
-                                  frozen - self._freeze_meas])
-            out[i] = res / self._scale[self.joint]
-        return out
+        out = [self.residuals_of(*self.predict(self.config(values))) for values in candidates]
+        return np.stack(out) if out else np.zeros((0, self.times.size))
 
