@@ -8,6 +8,7 @@ import pytest
 import torch
 
 from sparsetrav.tasks.brachiation.brachiate import Brachiate, BrachiateConfig
+from sparsetrav.tasks.brachiation.geometry import closest_on_bars
 from sparsetrav.tasks.brachiation.hang_start import (
     NominalPoseConfig,
     nominal_pose,
@@ -57,17 +58,54 @@ def test_goal_tracking_is_one_over_one_plus_d2_over_0p3(brachiate):
                                                                       dtype=torch.float64))
 
 
+def _goal_at_bar(env, bar: int) -> None:
+    ids = torch.arange(env.num_envs)
+    centres = env.task.ladder.of_env("centres")
+    env.task.goal.reset(ids, centres[:, bar, :2], bar=torch.full((env.num_envs,), bar))
+
+
 def test_brachiate_progress_pays_base_and_hands_per_2cm(brachiate):
     env, task = brachiate, brachiate.task
-    task.goal.goal_xy[:] = env.base_pos[:, :2] + torch.tensor([1.0, 0.0], dtype=torch.float64)
+    _goal_at_bar(env, 1)  # the next bar, along +x
     task.begin(env, torch.arange(2))
-    _move_base(env, dx=0.05)  # every point 5 cm closer: 2 whole steps each
+    _move_base(env, dx=0.05)  # every point 5 cm closer (ladder tilt <= 5 deg): 2 steps each
     task.bookkeep(env)
     for term in (task.progress_base, task.progress_hand_l, task.progress_hand_r):
         torch.testing.assert_close(term(env), torch.full((2,), 2.0, dtype=torch.float64))
     _move_base(env, dx=-0.10)  # moving away pays nothing
     task.bookkeep(env)
     assert (task.progress_base(env) == 0).all()
+
+
+def test_hook_progress_measures_the_distance_to_a_seat_on_the_goal_bar(brachiate):
+    """The hooks' target is the goal bar's axis in 3-D (seated: the start's seat error);
+    lifting the robot 0.1 m above that seat adds the lift, the planar distance does not
+    see it; a goal given without a bar falls back to the planar distance."""
+    env, task = brachiate, brachiate.task
+    start = env.backend.qpos.clone()
+    c = task.contacts
+    _, foot, _ = closest_on_bars(c.hand_point, task.ladder.of_env("endpoints"),
+                                 task.ladder.of_env("valid"))
+    offset = c.hand_point - foot  # (N, 2, 3) hook cup line relative to the bar 0 axis
+    seat_error = c.hand_bar_dist.clone()
+    centres = task.ladder.of_env("centres")
+    _goal_at_bar(env, 1)
+    for lift in (0.0, 0.1):
+        q = start.clone()
+        q[:, :3] += centres[:, 1] - centres[:, 0]
+        q[:, 2] += lift
+        env.backend.set_state(None, q, torch.zeros_like(env.backend.qvel))
+        task.observe(env)
+        lifted = offset + torch.tensor([0.0, 0.0, lift], dtype=torch.float64)
+        expected = (torch.linalg.norm(lifted, dim=-1) - task.cup_offset).clamp(min=0.0)
+        if lift == 0.0:
+            torch.testing.assert_close(expected, seat_error, atol=1e-9, rtol=0)
+        torch.testing.assert_close(task.hook_to_goal_bar(env), expected, atol=1e-9, rtol=0)
+    assert (task.hook_to_goal_bar(env) > 0.05).all()  # the lift is seen (beside the cup: < 0.1)
+    planar = task.goal.distance_xy(c.hand_point)
+    task.goal.bar[:] = -1
+    torch.testing.assert_close(task.hook_to_goal_bar(env), planar)
+    assert (planar > 0.15).all()  # the hooks' lateral offset from the bar's centre
 
 
 def test_stagnation_terminates_away_from_the_goal_only(brachiate):

@@ -27,8 +27,19 @@ term (weight, per second × dt or per event): definition
 
 - goal_tracking (10, × dt): 1 / (1 + d_xy² / 0.3), d_xy = planar base-goal
   distance [m].
-- progress_base, progress_hand_l, progress_hand_r (5 each, per event): +1 per
-  2 cm of new closest planar approach to the goal (base; each hook's cup).
+- progress_base (5, per event): +1 per 2 cm of new closest planar approach of
+  the base to the goal.
+- progress_hand_l, progress_hand_r (5 each, per event): +1 per 2 cm of new
+  closest approach of each hook's cup line to a seat on the *goal bar*: the 3-D
+  distance to the bar's axis beyond the cup offset, 0 once seated
+  (:meth:`Brachiate.hook_to_goal_bar`). Until session 7 it was the hook's planar
+  distance to the goal point, the bar's centre: that stops falling at the
+  hook's lateral offset (~0.2 m) and pays nothing for lowering the hook onto
+  the bar. The session-6 policy (15.7 M steps) had learnt what that paid: at
+  level 0 it let go of the right hook and swung on the left until its base was
+  within the goal radius (median closest approach 0.114 m, 135 episodes), but
+  put the right hook on the next bar in 8 % of its episodes and both hooks in
+  none, and the goal counts only while hanging by both.
 - stagnation (−200, per event): 1 on the step the episode ends by stagnation.
 - fall (−400, per event; NOT in the paper's table): 1 on the step the robot drops
   off. Without it, and with progress paid in free fall, PPO learned to fling the
@@ -54,6 +65,7 @@ import torch
 
 from sparsetrav.core.env import RewardTerm
 from sparsetrav.tasks.brachiation.base import LadderTask, LadderTaskConfig, progress_terms
+from sparsetrav.tasks.brachiation.geometry import closest_on_bars
 from sparsetrav.tasks.brachiation.progress import ClosestApproach
 from sparsetrav.tasks.brachiation.terrain.ladder import BRACHIATION_LADDER, LadderConfig
 
@@ -105,7 +117,7 @@ class Brachiate(LadderTask):
             last = 1 + torch.round(env.curriculum.levels[env_ids] * (n_bars - 3)).long()
         u = torch.rand(len(env_ids), generator=env.gen, dtype=torch.float64)
         goal_bar = 1 + (u * last).long().clamp(max=last - 1)
-        self.goal.reset(env_ids, self.ladder.centres[variants, goal_bar, :2])
+        self.goal.reset(env_ids, self.ladder.centres[variants, goal_bar, :2], bar=goal_bar)
         self.observe(env)
         self.begin(env, env_ids)
 
@@ -116,10 +128,22 @@ class Brachiate(LadderTask):
         self.reached[env_ids] = False
 
     def tracked_distance(self, env) -> torch.Tensor:
-        """(N, 3) planar goal distance of the base and the two hook cups [m]."""
+        """(N, 3): the base's planar goal distance and each hook's distance to a seat on
+        the goal bar [m] (module docstring, "hand progress"; planar distance to the goal
+        for a goal that is not a bar)."""
         base = self.goal.distance_xy(env.base_pos)
-        hands = self.goal.distance_xy(self.contacts.hand_point)
-        return torch.cat([base[:, None], hands], dim=1)
+        return torch.cat([base[:, None], self.hook_to_goal_bar(env)], dim=1)
+
+    def hook_to_goal_bar(self, env) -> torch.Tensor:
+        """(N, 2) distance of each hook's cup line to the goal bar's axis beyond the cup
+        offset (0: seated on it) [m]; planar distance to the goal where ``goal.bar`` is -1."""
+        points = self.contacts.hand_point
+        bar = self.goal.bar.clamp(min=0)
+        rows = torch.arange(env.num_envs)
+        axis = self.ladder.of_env("endpoints")[rows, bar][:, None]  # (N, 1, 2, 3)
+        dist, _, _ = closest_on_bars(points, axis, torch.ones(env.num_envs, 1, dtype=torch.bool))
+        seat = (dist - self.cup_offset).clamp(min=0.0)
+        return torch.where((self.goal.bar >= 0)[:, None], seat, self.goal.distance_xy(points))
 
     def at_goal(self, env) -> torch.Tensor:
         return self.goal.distance_xy(env.base_pos) < self.config.goal_radius

@@ -17,19 +17,23 @@ COMMAND_LAYOUT = tuple({"name": n, "size": 1} for n in ("goal_x", "goal_y", "tri
 
 
 class GoalCommand:
-    """Attributes: goal_xy (N, 2) world [m]; trigger (N,) bool; trigger_at (N,) long, the
-    episode step at which the trigger turns on (a large value: never)."""
+    """Attributes: goal_xy (N, 2) world [m]; bar (N,) long, the ladder bar whose centre the
+    goal is (-1: a goal not given as a bar; the command itself is only ``goal_xy``);
+    trigger (N,) bool; trigger_at (N,) long, the episode step at which the trigger turns
+    on (a large value: never)."""
 
     NEVER = 2**62
 
     def __init__(self, num_envs: int) -> None:
         self.goal_xy = torch.zeros(num_envs, 2, dtype=torch.float64)
+        self.bar = torch.full((num_envs,), -1, dtype=torch.long)
         self.trigger = torch.zeros(num_envs, dtype=torch.bool)
         self.trigger_at = torch.full((num_envs,), self.NEVER, dtype=torch.long)
 
     def reset(self, env_ids: torch.Tensor, goal_xy: torch.Tensor,
-              trigger_at: torch.Tensor | None = None) -> None:
+              trigger_at: torch.Tensor | None = None, bar: torch.Tensor | None = None) -> None:
         self.goal_xy[env_ids] = goal_xy.to(self.goal_xy.dtype)
+        self.bar[env_ids] = -1 if bar is None else bar
         self.trigger[env_ids] = False
         self.trigger_at[env_ids] = self.NEVER if trigger_at is None else trigger_at
 

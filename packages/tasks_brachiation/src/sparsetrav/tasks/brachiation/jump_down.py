@@ -143,7 +143,7 @@ class JumpDown(LadderTask):
         delay_s = lo + (hi - lo) * torch.rand(len(env_ids), generator=env.gen,
                                               dtype=torch.float64)
         self.goal.reset(env_ids, self.ladder.centres[variants, bar, :2],
-                        trigger_at=torch.round(delay_s / env.dt).long())
+                        trigger_at=torch.round(delay_s / env.dt).long(), bar=bar)
         self.observe(env)
         self.begin(env, env_ids)
 

@@ -152,7 +152,7 @@ class JumpUp(LadderTask):
                                   position_scale=spread)
         env.backend.set_state(env_ids, qpos, qvel)
         first_bar = self.ladder.of_env("centres")[env_ids, 0, :2]
-        self.goal.reset(env_ids, first_bar)
+        self.goal.reset(env_ids, first_bar, bar=torch.zeros(len(env_ids), dtype=torch.long))
         self.observe(env)
         self.begin(env, env_ids)
 

@@ -103,7 +103,7 @@ class Traverse(LadderTask):
         n_bars = self.ladder.num_bars[variants].clamp(min=2)
         u = torch.rand(len(env_ids), generator=env.gen, dtype=torch.float64)
         goal_bar = 1 + (u * (n_bars - 1)).long().clamp(max=n_bars - 2)
-        self.goal.reset(env_ids, self.ladder.centres[variants, goal_bar, :2])
+        self.goal.reset(env_ids, self.ladder.centres[variants, goal_bar, :2], bar=goal_bar)
         self.current[env_ids] = JUMP_UP
         self.hang_steps[env_ids] = 0
 
