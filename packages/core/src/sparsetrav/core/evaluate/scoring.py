@@ -40,6 +40,13 @@ from dataclasses import dataclass
 
 import torch
 
+from sparsetrav.core.env.streak import extend_streak
+
+UP_HOLD_S = 0.5
+"""Up: hanging this long in a row [s]; the jump-up teacher's success uses the same."""
+DOWN_HOLD_S = 0.5
+"""Down: landed upright this long in a row [s]."""
+
 
 @dataclass
 class TraverseOutcome:
@@ -78,8 +85,8 @@ class TraverseOutcome:
 class TraverseScorer:
     """Latches Up / Brach / Down per env (definitions: module docstring)."""
 
-    def __init__(self, num_envs: int, dt: float, up_hold_s: float = 0.5,
-                 down_hold_s: float = 0.5, down_phase: int = 2) -> None:
+    def __init__(self, num_envs: int, dt: float, up_hold_s: float = UP_HOLD_S,
+                 down_hold_s: float = DOWN_HOLD_S, down_phase: int = 2) -> None:
         if up_hold_s < 0 or down_hold_s < 0:
             raise ValueError("up_hold_s and down_hold_s are durations [s] >= 0")
         self.up_steps = max(1, round(up_hold_s / dt))
@@ -94,8 +101,8 @@ class TraverseScorer:
                active: torch.Tensor) -> None:
         """One control step: ``phase`` (N,) long, ``hanging`` / ``landed`` / ``active`` (N,)."""
         after_trigger = phase >= self.down_phase
-        self.hang_run = torch.where(hanging & active, self.hang_run + 1, 0)
-        self.land_run = torch.where(landed & after_trigger & active, self.land_run + 1, 0)
+        self.hang_run = extend_streak(self.hang_run, hanging & active)
+        self.land_run = extend_streak(self.land_run, landed & after_trigger & active)
         up_now = (self.up_step < 0) & active & ~after_trigger & (self.hang_run >= self.up_steps)
         self.up_step = torch.where(up_now, self.step, self.up_step)
         brach_now = ((self.brach_step < 0) & (self.up_step >= 0) & active & after_trigger)

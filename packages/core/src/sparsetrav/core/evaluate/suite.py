@@ -29,7 +29,12 @@ import torch
 
 from sparsetrav.core.env.vec_env import SparsetravEnv
 from sparsetrav.core.evaluate.profile import ValidationProfile
-from sparsetrav.core.evaluate.scoring import DuckingScorer, TraverseScorer
+from sparsetrav.core.evaluate.scoring import (
+    DOWN_HOLD_S,
+    UP_HOLD_S,
+    DuckingScorer,
+    TraverseScorer,
+)
 from sparsetrav.core.plugins import Registry, get_registry
 
 PARTS = ("traverse", "ducking")
@@ -51,8 +56,8 @@ class Sim2SimConfig:
     traverse_task: str = "traverse"
     traverse_episode_s: float | None = None
     """Episode length [s]; None keeps the task's (20 s)."""
-    up_hold_s: float = 0.5
-    down_hold_s: float = 0.5
+    up_hold_s: float = UP_HOLD_S
+    down_hold_s: float = DOWN_HOLD_S
     ducking_task: str = "ducking"
     diameters: tuple[float, ...] = (0.01, 0.02, 0.03, 0.04, 0.05)
     clearances: tuple[float, ...] = (1.1, 1.2, 1.3, 1.4, 1.5)

@@ -148,6 +148,11 @@ class Brachiate(LadderTask):
     def at_goal(self, env) -> torch.Tensor:
         return self.goal.distance_xy(env.base_pos) < self.config.goal_radius
 
+    def at_goal_hanging(self, env) -> torch.Tensor:
+        """(N,) the goal reached this step: base within ``goal_radius``, hanging by both
+        hooks (this task's success, the traverse's jump-down trigger)."""
+        return self.at_goal(env) & self.contacts.hanging
+
     def bookkeep(self, env) -> None:
         # Progress pays only while a hook holds a bar: approach gained in free fall is
         # collected only once the robot is hooked again (the first 30-min PPO run learned
@@ -155,9 +160,8 @@ class Brachiate(LadderTask):
         self.progress.update(self.tracked_distance(env),
                              active=self.contacts.hand_at_bar.any(dim=1))
         idle_s = self.progress.steps_since.double() * env.dt
-        at_goal = self.at_goal(env)
-        self.stagnated = (idle_s > self.config.stagnation_s) & ~at_goal
-        self.reached |= at_goal & self.contacts.hanging
+        self.stagnated = (idle_s > self.config.stagnation_s) & ~self.at_goal(env)
+        self.reached |= self.at_goal_hanging(env)
 
     # -- rewards ----------------------------------------------------------------------
     def goal_tracking(self, env) -> torch.Tensor:

@@ -70,6 +70,8 @@ import torch
 
 from sparsetrav.core.env import BalanceAssistConfig, RewardTerm
 from sparsetrav.core.env.randomization import perturb_initial_state
+from sparsetrav.core.env.streak import extend_streak
+from sparsetrav.core.evaluate.scoring import UP_HOLD_S
 from sparsetrav.tasks.brachiation.base import LadderTask, LadderTaskConfig, progress_terms
 from sparsetrav.tasks.brachiation.geometry import closest_on_bars
 from sparsetrav.tasks.brachiation.hang_start import NominalPoseConfig
@@ -101,9 +103,9 @@ class JumpUpConfig(LadderTaskConfig):
     """Contact must last this long to count as sustained grasp / stable hang [s]."""
     still_speed: float = 0.5
     """Base speed below which a hang counts as stable [m/s]."""
-    success_hang_s: float = 0.5
-    """Hanging this long in a row makes the episode a success [s] (= the sim-to-sim
-    suite's ``up_hold_s``)."""
+    success_hang_s: float = UP_HOLD_S
+    """Hanging this long in a row makes the episode a success [s] (the sim-to-sim
+    suite's Up, ``core.evaluate.scoring.UP_HOLD_S``)."""
     hand_tracking: float = 5.0
     torso_tracking: float = 5.0
     progress: float = 2.0
@@ -182,10 +184,10 @@ class JumpUp(LadderTask):
     def bookkeep(self, env) -> None:
         c = self.contacts
         self.progress.update(self.tracked_distance(env))
-        self.grasp_steps = torch.where(c.hand_at_bar.all(dim=1), self.grasp_steps + 1, 0)
+        self.grasp_steps = extend_streak(self.grasp_steps, c.hand_at_bar.all(dim=1))
         still = torch.linalg.norm(env.backend.qvel[:, :3], dim=1) < self.config.still_speed
-        self.hang_steps = torch.where(c.hanging, self.hang_steps + 1, 0)
-        self.stable_hang_steps = torch.where(c.hanging & still, self.stable_hang_steps + 1, 0)
+        self.hang_steps = extend_streak(self.hang_steps, c.hanging)
+        self.stable_hang_steps = extend_streak(self.stable_hang_steps, c.hanging & still)
         self.best_hang_steps = torch.maximum(self.best_hang_steps, self.hang_steps)
 
     def held_for(self, steps: torch.Tensor, env) -> torch.Tensor:

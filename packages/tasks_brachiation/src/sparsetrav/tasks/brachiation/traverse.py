@@ -33,6 +33,7 @@ from dataclasses import dataclass, field
 import torch
 
 from sparsetrav.core.env import RewardTerm
+from sparsetrav.core.env.streak import extend_streak
 from sparsetrav.tasks.brachiation.base import LadderTask, LadderTaskConfig
 from sparsetrav.tasks.brachiation.brachiate import Brachiate, BrachiateConfig
 from sparsetrav.tasks.brachiation.jump_down import JumpDown, JumpDownConfig
@@ -114,10 +115,9 @@ class Traverse(LadderTask):
     def bookkeep(self, env) -> None:
         for block in self.blocks.values():
             block.bookkeep(env)
-        hanging = self.contacts.hanging
-        self.hang_steps = torch.where(hanging, self.hang_steps + 1, 0)
-        at_goal = self.blocks["brachiate"].at_goal(env)
-        self.goal.trigger |= (self.current == BRACHIATE) & at_goal & hanging
+        self.hang_steps = extend_streak(self.hang_steps, self.contacts.hanging)
+        arrived = self.blocks["brachiate"].at_goal_hanging(env)
+        self.goal.trigger |= (self.current == BRACHIATE) & arrived
         new = next_phase(self.current, self.hang_steps, self.confirm_steps, self.goal.trigger)
         for phase, name in ((BRACHIATE, "brachiate"), (JUMP_DOWN, "jump_down")):
             entering = torch.nonzero((new == phase) & (self.current != phase)).flatten()
