@@ -237,6 +237,30 @@ def test_state_dict_resumes_bit_exactly():
         assert torch.equal(b.qpos, traj[k - 3])
 
 
+def test_reset_refreshes_outputs_as_the_cpu_backend_does():
+    """After a reset the outputs (body poses, sensors) are the reset state's, as after the
+    CPU backend's reset (mj_forward); the env not reset keeps what its last step left."""
+    env = make_env("ducking", 2, ["env.randomization.enabled=false"])
+    cpu, warp = env.backend, WarpBackend(env.model, 2, SimConfig(backend="warp"))
+    for b in (cpu, warp):
+        b.reset(None, keyframe=env.robot.scene_keyframes["standing"])
+        b.ctrl[:] = 3.0
+        b.step(20)
+    moved = warp.output("xpos").clone()
+    for b in (cpu, warp):
+        b.reset([0], keyframe=env.robot.scene_keyframes["standing"])
+    torch.testing.assert_close(warp.output("xpos")[0], cpu.output("xpos")[0], atol=1e-5, rtol=0)
+    torch.testing.assert_close(warp.site_xpos[0], cpu.site_xpos[0], atol=1e-5, rtol=0)
+    # Sensors (contact forces: the backends' box-box manifolds differ, docs/warp_backend.md)
+    # against warp's own forward at the same state.
+    after_reset = warp.sensordata[0].clone()
+    warp.forward([0])
+    torch.testing.assert_close(after_reset, warp.sensordata[0], atol=1e-4, rtol=1e-5)
+    assert torch.equal(warp.output("xpos")[1], moved[1])
+    assert not torch.allclose(moved[0], warp.output("xpos")[0], atol=1e-3)
+    assert torch.equal(warp.ctrl[0], torch.zeros_like(warp.ctrl[0]))
+
+
 def test_contact_and_row_overflow_names_the_setting():
     from sparsetrav.core.sim.warp_capacity import default_njmax
 

@@ -247,12 +247,11 @@ class WarpBackend(WarpRays, SimBackend):
                 # Worlds given key -1 are left untouched by reset_data_keyframe.
                 keys = np.where(mask, key, -1).astype(np.int32)
                 self._mjw.reset_data_keyframe(self._m, self._d, wp.array(keys, dtype=int))
-        rows = torch.from_numpy(mask).to(self.device)
-        for raw, mirror in self._inputs.values():
-            mirror[rows] = raw[rows].to(mirror.dtype)
-        time_raw, time_mirror = self._outputs.get("time", (None, None))
-        if time_raw is not None:
-            time_mirror[rows] = time_raw[rows].to(time_mirror.dtype)
+            # The CPU backend's reset runs mj_forward; so do we, so a caller that reads
+            # xpos or sensors right after a reset sees the reset state, not the last step's.
+            self._mjw.forward(self._m, self._d)
+        self._pull(torch.from_numpy(mask).to(self.device))  # cleared inputs, fresh outputs
+        self._kinematics_stale = False
 
     def failed_envs(self) -> torch.Tensor:
         """Envs whose state is no longer finite (mujoco_warp has no per-world status)."""
