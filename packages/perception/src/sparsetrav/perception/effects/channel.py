@@ -158,6 +158,7 @@ class LidarChannel(Channel):
         self._num_frames_all = len(frames)
         self._casts: OrderedDict[tuple, Footprint] = OrderedDict()
         self._foot: Footprint | None = None
+        self._gaps: OrderedDict = OrderedDict()
         # One fixed normal per pixel: the Gaussian range noise of every candidate.
         z = torch.randn(self._r0.shape, generator=torch.Generator().manual_seed(SEED + 1),
                         dtype=torch.float64)
@@ -327,13 +328,27 @@ class LidarChannel(Channel):
         frozen = self._windowed(freeze_share(noise, self._num_frames_all).numpy())
         if not footprint:
             return self._stats(self._stages.moments(noise, self._cast(cfg))), frozen
-        stats = self._stats(self._stages.moments(noise, self._footprint()))
-        if (noise.cone_angle, noise.calib_fixed_rpy) != (base.cone_angle, base.calib_fixed_rpy):
-            home = dataclasses.replace(cfg, noise=dataclasses.replace(
-                noise, cone_angle=base.cone_angle, calib_fixed_rpy=base.calib_fixed_rpy))
-            stats = (stats + self._stats(self._stages.moments(noise, self._cast(cfg)))
-                     - self._stats(self._stages.moments(noise, self._cast(home))))
-        return stats, frozen
+        home = dataclasses.replace(noise, cone_angle=base.cone_angle,
+                                   calib_fixed_rpy=base.calib_fixed_rpy)
+        if home == noise:
+            return self._stats(self._stages.moments(noise, self._footprint())), frozen
+        single = self._stats(self._stages.moments(noise, self._cast(cfg)))
+        return single + self._footprint_gap(home), frozen
+
+    def _footprint_gap(self, home) -> np.ndarray:
+        """Footprint minus single-ray statistics of the stage parameters ``home`` (a
+        noise config at the baseline's mounting and cone), cached: a mounting or cone
+        fit evaluates ~40 candidates with the same stage parameters."""
+        if home in self._gaps:
+            self._gaps.move_to_end(home)
+            return self._gaps[home]
+        gap = (self._stats(self._stages.moments(home, self._footprint()))
+               - self._stats(self._stages.moments(home, self._cast(
+                   dataclasses.replace(self.base, noise=home)))))
+        self._gaps[home] = gap
+        if len(self._gaps) > CAST_CACHE:
+            self._gaps.popitem(last=False)
+        return gap
 
     def residuals_of(self, stats: np.ndarray, frozen: np.ndarray) -> np.ndarray:
         """Rows (in noise floors, ordered as :attr:`joint`) of a prediction of
