@@ -120,6 +120,25 @@ def test_stagnation_terminates_away_from_the_goal_only(brachiate):
     assert not task.failures(env)["stagnation"].any()
 
 
+def test_no_stagnation_after_the_goal_was_reached(brachiate):
+    """Hanging on just outside the goal radius after reaching it is no stagnation (its
+    failure would erase the success); an env that never reached the goal stagnates."""
+    env, task = brachiate, brachiate.task
+    task.begin(env, torch.arange(2))
+    assert task.contacts.hanging.all()
+    r = task.config.goal_radius
+    task.goal.goal_xy[:] = env.base_pos[:, :2] + torch.tensor([0.5 * r, 0.0],
+                                                              dtype=torch.float64)
+    task.contacts.hanging[1] = False  # env 1 passes the goal without hanging
+    task.bookkeep(env)
+    assert task.reached.tolist() == [True, False]
+    task.goal.goal_xy[:] += torch.tensor([2.0 * r, 0.0], dtype=torch.float64)  # drifted off
+    task.progress.steps_since[:] = round(task.config.stagnation_s / env.dt) + 1
+    task.bookkeep(env)
+    assert task.failures(env)["stagnation"].tolist() == [False, True]
+    assert task.success(env).tolist() == [True, False]
+
+
 def test_brachiate_success_is_the_goal_reached_while_hanging_and_it_sticks(brachiate):
     """The suite's "Brach": base within goal_radius while hanging, at any step; env 1 is at
     the goal but not hanging (hooks unloaded), so it does not count."""

@@ -52,7 +52,12 @@ term (weight, per second × dt or per event): definition
 Goal tracking is dense and always on (no time gate); progress counts from
 the reset distance (:mod:`~sparsetrav.tasks.brachiation.progress`).
 Stagnation: no point (base or either hand) has gained a progress step for
-``stagnation_s`` while the base is farther than ``goal_radius`` from the goal.
+``stagnation_s`` while the base is farther than ``goal_radius`` from the goal,
+before the goal was reached. Until session 7 it also ended episodes that had
+reached the goal and then hung on just outside the radius (no approach is left
+to gain once there): the failure erased the success (an episode that ends in a
+failure is no success), so the session-6 policy reached the goal while hanging
+in 12.5 % of its level-0 episodes (232, mean actions) and succeeded in 0.9 %.
 Failures: ``stagnation``; ``fell`` (base below ``fall_height``, or a foot on
 something while neither hook touches a bar: dropped off).
 """
@@ -160,8 +165,10 @@ class Brachiate(LadderTask):
         self.progress.update(self.tracked_distance(env),
                              active=self.contacts.hand_at_bar.any(dim=1))
         idle_s = self.progress.steps_since.double() * env.dt
-        self.stagnated = (idle_s > self.config.stagnation_s) & ~self.at_goal(env)
+        # Once reached, the goal cannot be approached further: hanging on near it after
+        # that is no stagnation (it ended the episode as a failure, erasing the success).
         self.reached |= self.at_goal_hanging(env)
+        self.stagnated = (idle_s > self.config.stagnation_s) & ~self.at_goal(env) & ~self.reached
 
     # -- rewards ----------------------------------------------------------------------
     def goal_tracking(self, env) -> torch.Tensor:
