@@ -129,6 +129,7 @@ def test_no_stagnation_after_the_goal_was_reached(brachiate):
     r = task.config.goal_radius
     task.goal.goal_xy[:] = env.base_pos[:, :2] + torch.tensor([0.5 * r, 0.0],
                                                               dtype=torch.float64)
+    task.goal.bar[:] = 0  # the bar the hooks hold
     task.contacts.hanging[1] = False  # env 1 passes the goal without hanging
     task.bookkeep(env)
     assert task.reached.tolist() == [True, False]
@@ -140,12 +141,19 @@ def test_no_stagnation_after_the_goal_was_reached(brachiate):
 
 
 def test_brachiate_success_is_the_goal_reached_while_hanging_and_it_sticks(brachiate):
-    """The suite's "Brach": base within goal_radius while hanging, at any step; env 1 is at
-    the goal but not hanging (hooks unloaded), so it does not count."""
+    """The suite's "Brach": base within goal_radius while hanging with a hook on the goal
+    bar, at any step; env 1 is at the goal but not hanging (hooks unloaded), so it does
+    not count; nor does a base at the goal hanging from another bar."""
     env, task = brachiate, brachiate.task
     task.begin(env, torch.arange(2))
     assert task.contacts.hanging.all()  # the settled hanging start
+    assert (task.contacts.hand_bar == 0).all()
     r = task.config.goal_radius
+    task.goal.goal_xy[:] = env.base_pos[:, :2]
+    task.goal.bar[:] = 1  # at the goal point, but both hooks on bar 0
+    task.bookkeep(env)
+    assert not task.success(env).any()
+    task.goal.bar[:] = 0
     task.goal.goal_xy[:] = env.base_pos[:, :2] + torch.tensor([2.0 * r, 0.0],
                                                               dtype=torch.float64)
     task.bookkeep(env)

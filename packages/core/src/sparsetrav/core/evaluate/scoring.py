@@ -12,7 +12,8 @@ Traverse (jump-up → brachiate → jump-down; phases of the task's phase detect
   row, before the jump-down trigger (phase < jump_down).
 * **Brach**: the phase detector entered ``jump_down``, which the traverse task
   does only when the trigger is given: the base reached the goal bar (within
-  the brachiate goal radius) *while hanging*. Counts only after Up.
+  the brachiate goal radius) *while hanging* with a hook on the goal bar
+  (``Brachiate.at_goal_hanging``). Counts only after Up.
 * **Down**: after the trigger (phase ``jump_down``), landed upright — both feet
   in contact, no hook contact, base tilt cosine > 0.9, base within 0.25 m of
   standing height, slower than 0.5 m/s (the task's ``landed_upright``) — for

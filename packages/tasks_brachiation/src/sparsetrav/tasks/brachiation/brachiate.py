@@ -11,8 +11,13 @@ Command
 Curriculum
     Bar spacing up and bar width down (:data:`BRACHIATION_LADDER`); success =
     the base came within ``goal_radius`` of the goal while hanging (both hooks
-    loaded, feet free) at some step of the episode: the sim-to-sim suite's
-    "Brach" (the traverse task's jump-down trigger). Until session 6 it was the
+    loaded, feet free) with a hook on the goal bar, at some step of the
+    episode: the sim-to-sim suite's "Brach" (the traverse task's jump-down
+    trigger). The goal-bar hook is a session-7 addition: at level 0 the bars are
+    0.25-0.30 m apart, so a base swung 0.10-0.15 m forward under bar 0 was
+    "at the goal"; two thirds of the session-6/7 policies' goal reaches were
+    such swings (64 envs, mean actions, level 0: reached 8.1 % / 23.8 % of the
+    episodes, with a hook loaded on the goal bar 2.0 % / 8.3 %). Until session 6 it was the
     base at the goal at the episode's end with a hook on a bar, which also
     asked for 10 s of hanging on after the goal. The goal's
     distance in bars also grows with the level (``goal_curriculum``; our
@@ -153,10 +158,17 @@ class Brachiate(LadderTask):
     def at_goal(self, env) -> torch.Tensor:
         return self.goal.distance_xy(env.base_pos) < self.config.goal_radius
 
+    def on_goal_bar(self, env) -> torch.Tensor:
+        """(N,) a hook is at the goal bar (True where the goal is not a bar)."""
+        c = self.contacts
+        on = (c.hand_at_bar & (c.hand_bar == self.goal.bar[:, None])).any(dim=1)
+        return on | (self.goal.bar < 0)
+
     def at_goal_hanging(self, env) -> torch.Tensor:
         """(N,) the goal reached this step: base within ``goal_radius``, hanging by both
-        hooks (this task's success, the traverse's jump-down trigger)."""
-        return self.at_goal(env) & self.contacts.hanging
+        hooks, one of them on the goal bar (this task's success, the traverse's
+        jump-down trigger)."""
+        return self.at_goal(env) & self.contacts.hanging & self.on_goal_bar(env)
 
     def bookkeep(self, env) -> None:
         # Progress pays only while a hook holds a bar: approach gained in free fall is
