@@ -171,8 +171,7 @@ class CurveRunner(OnPolicyRunner):
         # Rows after the checkpoint were logged by iterations that will run again.
         self.logger.rows[:] = [r for r in self.logger.rows if r["iteration"] <= it]
         self.logger.term_rows[:] = [r for r in self.logger.term_rows if r["iteration"] <= it]
-        self.bar.reset(total=self.bar.total)
-        self.bar.update(len(self.logger.rows))
+        restart_bar(self.bar, len(self.logger.rows))
         state_path = resume_state_path(checkpoint)
         exact = state_path.exists()
         if exact:
@@ -205,6 +204,15 @@ class CurveRunner(OnPolicyRunner):
 # rsl-rl Logger attributes that carry episodes across iterations (the curve's inputs).
 EPISODE_STATS = ("rewbuffer", "lenbuffer", "cur_reward_sum", "cur_episode_length",
                  "tot_timesteps", "tot_time")
+
+
+def restart_bar(bar: tqdm, done: int) -> None:
+    """Start ``bar`` over at ``done`` iterations already run: the rate and ETA count only
+    the iterations this process runs (``update(done)`` would count the resumed ones as
+    done in no time: a 2562-iteration resume showed 29 it/s for a 0.3 it/s run)."""
+    bar.reset(total=bar.total)
+    bar.initial = bar.n = bar.last_print_n = done
+    bar.refresh()
 
 
 def resume_state_path(checkpoint: pathlib.Path) -> pathlib.Path:
