@@ -76,6 +76,7 @@ from sparsetrav.tasks.brachiation.base import LadderTask, LadderTaskConfig, prog
 from sparsetrav.tasks.brachiation.geometry import closest_on_bars
 from sparsetrav.tasks.brachiation.hang_start import NominalPoseConfig
 from sparsetrav.tasks.brachiation.progress import ClosestApproach
+from sparsetrav.tasks.brachiation.start_clearance import GeomBoxes, clear_of_posts
 
 GRAVITY = 9.81  # [m/s²]
 
@@ -115,6 +116,9 @@ class JumpUpConfig(LadderTaskConfig):
     hang_bonus: float = 5.0
     fall: float = -200.0
     """Per event, on the step the robot falls (our addition, see the module docstring)."""
+    post_clearance: float = 0.02
+    """A randomized start overlapping a ladder post moves in y until the standing
+    robot clears it by this much [m] (:mod:`~sparsetrav.tasks.brachiation.start_clearance`)."""
 
     def __post_init__(self) -> None:
         super().__post_init__()
@@ -122,6 +126,9 @@ class JumpUpConfig(LadderTaskConfig):
                   "start_ramp_level"):
             if not getattr(self, f) > 0:
                 raise ValueError(f"JumpUpConfig.{f}={getattr(self, f)!r}: must be > 0")
+        if not self.post_clearance >= 0:
+            raise ValueError(f"JumpUpConfig.post_clearance={self.post_clearance!r}: must be "
+                             ">= 0 [m]")
         if not 0.0 <= self.start_spread_easy <= 1.0:
             raise ValueError(f"JumpUpConfig.start_spread_easy={self.start_spread_easy!r}: "
                              "a fraction of the initial base-position spread, in [0, 1]")
@@ -139,6 +146,7 @@ class JumpUp(LadderTask):
         self.stable_hang_steps = torch.zeros(n, dtype=torch.long)
         self.best_hang_steps = torch.zeros(n, dtype=torch.long)
         self.weight = float(env.model.body_subtreemass[env.ids.base]) * GRAVITY
+        self.geom_boxes = GeomBoxes(env.backend.model_of_env(0), env.ids.base)
 
     # -- episodes -------------------------------------------------------------------
     def reset(self, env, env_ids: torch.Tensor) -> None:
@@ -152,6 +160,9 @@ class JumpUp(LadderTask):
             spread = c.start_spread_easy + (1.0 - c.start_spread_easy) * ramp
             perturb_initial_state(qpos, qvel, env.env_cfg.randomization.initial_state, env.gen,
                                   position_scale=spread)
+            qpos[:, :2] = clear_of_posts(qpos[:, :2], self.ladder.of_env("start_posts")[env_ids],
+                                         self.ladder.post_half_size,
+                                         self.geom_boxes(qpos.cpu()), c.post_clearance)
         env.backend.set_state(env_ids, qpos, qvel)
         first_bar = self.ladder.of_env("centres")[env_ids, 0, :2]
         self.goal.reset(env_ids, first_bar, bar=torch.zeros(len(env_ids), dtype=torch.long))

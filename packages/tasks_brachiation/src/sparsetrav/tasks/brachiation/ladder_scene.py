@@ -28,7 +28,8 @@ class LadderScene:
     Per-variant attributes (K leading), world frame, m / rad:
         endpoints (K, MAX_BARS, 2, 3), valid (K, MAX_BARS) bool, radii (K, MAX_BARS),
         centres (K, MAX_BARS, 3), num_bars (K,) long, height, spacing, width, tilt (K,),
-        corridor (K, 4) as (x_min, x_max, y_min, y_max).
+        corridor (K, 4) as (x_min, x_max, y_min, y_max), start_posts (K, 2, 2) the
+        planar centres of the left and right posts before the first bar.
     """
 
     def __init__(self, config: LadderConfig, num_variants: int, rng: np.random.Generator,
@@ -59,6 +60,15 @@ class LadderScene:
         self.tilt = torch.tensor([i.tilt for i in infos], dtype=torch.float64)
         self.corridor = torch.tensor([i.corridor for i in infos], dtype=torch.float64)
         self.levels = torch.as_tensor(self.pool.levels, dtype=torch.float64)
+        # The two posts at the start end (left, right): (K, 2, 2) planar centres, and
+        # their half side; the terrain puts them ``support_margin`` before the first bar
+        # along the ladder axis, just outside the bar ends (LadderTerrain._add_supports).
+        axis_x = torch.cos(self.tilt)
+        half = 0.5 * self.width + config.rail_half_size
+        x = self.centres[:, 0, 0] - config.support_margin * axis_x
+        self.start_posts = torch.stack([torch.stack([x, self.centres[:, 0, 1] + half], -1),
+                                        torch.stack([x, self.centres[:, 0, 1] - half], -1)], 1)
+        self.post_half_size = config.rail_half_size
 
     @property
     def num_variants(self) -> int:
