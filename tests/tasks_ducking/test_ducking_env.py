@@ -84,9 +84,13 @@ def test_randomized_starts_goals_and_obstacles_stay_in_range_and_cover_it(make_d
         task.reset(env, ids)
         v = task.pool.variant_of_env.clone()
         base = env.base_pos.clone()
-        # The start is clear of the obstacles, the base at its standing height.
+        # The start is clear of the obstacles, the soles on the floor (2 mm above it,
+        # core.env.standing_start), so the base near its standing height (0.8148 m) by
+        # what the joint offsets bend the legs.
         assert torch.all(base[:, 0] <= task.first_x[v] - cfg.start_margin + 1e-9)
-        assert torch.allclose(base[:, 2], torch.full_like(base[:, 2], 0.8148), atol=1e-3)
+        lowest = task.start_probe.lowest(env.backend.qpos.clone())
+        assert torch.allclose(lowest, torch.full_like(lowest, 0.002), atol=1e-9)
+        assert torch.all((base[:, 2] - 0.8148).abs() < 0.06)
         starts.append(base)
         yaws.append(base_yaw(env.base_quat))
         goal_dx.append(task.goal[:, 0] - task.last_x[v])

@@ -3,7 +3,9 @@
 Start
     The robot's standing keyframe at (``start_x``, 0), facing +x along the
     ladder, with the paper's initial-state randomization (base x/y, base and
-    joint velocities, joint offsets). The nominal pose raises the arms, so the
+    joint velocities, joint offsets; offsets redrawn where the robot would
+    intersect itself, soles put on the floor: ``core.env.standing_start``;
+    starts moved clear of the ladder's posts: ``start_clearance``). The nominal pose raises the arms, so the
     first steps lift them overhead.
 Command
     Goal = the first bar's centre (x, y); no trigger. The teacher is driven by
@@ -70,6 +72,7 @@ import torch
 
 from sparsetrav.core.env import BalanceAssistConfig, RewardTerm
 from sparsetrav.core.env.randomization import perturb_initial_state
+from sparsetrav.core.env.standing_start import StandingStartProbe, settle_standing_start
 from sparsetrav.core.env.streak import extend_streak
 from sparsetrav.core.evaluate.scoring import UP_HOLD_S
 from sparsetrav.tasks.brachiation.base import LadderTask, LadderTaskConfig, progress_terms
@@ -147,6 +150,7 @@ class JumpUp(LadderTask):
         self.best_hang_steps = torch.zeros(n, dtype=torch.long)
         self.weight = float(env.model.body_subtreemass[env.ids.base]) * GRAVITY
         self.geom_boxes = GeomBoxes(env.backend.model_of_env(0), env.ids.base)
+        self.start_probe = StandingStartProbe(env.backend.model_of_env(0), env.ids.base)
 
     # -- episodes -------------------------------------------------------------------
     def reset(self, env, env_ids: torch.Tensor) -> None:
@@ -158,8 +162,11 @@ class JumpUp(LadderTask):
         qvel = torch.zeros(len(env_ids), env.backend.layout.nv, dtype=torch.float64)
         if env.env_cfg.randomization.enabled:
             spread = c.start_spread_easy + (1.0 - c.start_spread_easy) * ramp
+            nominal = qpos[:, 7:].clone()
             perturb_initial_state(qpos, qvel, env.env_cfg.randomization.initial_state, env.gen,
                                   position_scale=spread)
+            settle_standing_start(qpos, nominal, env.env_cfg.randomization.initial_state,
+                                  env.gen, self.start_probe)
             qpos[:, :2] = clear_of_posts(qpos[:, :2], self.ladder.of_env("start_posts")[env_ids],
                                          self.ladder.post_half_size,
                                          self.geom_boxes(qpos.cpu()), c.post_clearance)

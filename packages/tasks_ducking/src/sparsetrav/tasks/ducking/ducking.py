@@ -12,7 +12,9 @@ Episode
     +x, moved back if needed so its base is ``start_margin`` short of the
     nearest obstacle end, turned by U(±``start_yaw``) and perturbed by the
     paper's initial-state randomization (base x/y ±0.5 m, velocities, joint
-    offsets) when domain randomization is on; x is then clamped so the
+    offsets) when domain randomization is on, joint offsets redrawn where the
+    robot would intersect itself and the soles put on the floor
+    (:mod:`sparsetrav.core.env.standing_start`); x is then clamped so the
     perturbation never pushes the start closer than ``start_margin``. The
     planar goal lies ``goal_beyond`` past the farthest obstacle centre (x) at
     lateral ``goal_lateral`` (world y). With no obstacles the goal is that far
@@ -78,6 +80,7 @@ import torch
 
 from sparsetrav.core.env.balance_assist import BalanceAssistConfig
 from sparsetrav.core.env.randomization import perturb_initial_state
+from sparsetrav.core.env.standing_start import StandingStartProbe, settle_standing_start
 from sparsetrav.core.env.rewards import RewardTerm
 from sparsetrav.core.env.task import Task, TaskConfig
 from sparsetrav.core.env.terrain_pool import TerrainPool
@@ -285,6 +288,7 @@ class DuckingTask(Task):
         self.last_x = torch.tensor(last, dtype=torch.float64)
         layout = env.backend.layout
         self.stand_key = env.robot.scene_keyframes["standing"]
+        self.start_probe = StandingStartProbe(env.backend.model_of_env(0), env.ids.base)
         torso = env.ids.torso
         parent = env.model.body_parentid
         upper = [b for b in range(layout.nbody) if self._descends(b, torso, parent)]
@@ -318,7 +322,10 @@ class DuckingTask(Task):
         yaw = cfg.start_yaw * (2.0 * torch.rand(n, generator=gen, dtype=torch.float64) - 1.0)
         qpos[:, 3:7] = yaw_quat_mul(yaw, qpos[:, 3:7])
         if env.env_cfg.randomization.enabled:
+            nominal = qpos[:, 7:].clone()
             perturb_initial_state(qpos, qvel, env.env_cfg.randomization.initial_state, gen)
+            settle_standing_start(qpos, nominal, env.env_cfg.randomization.initial_state, gen,
+                                  self.start_probe)
         qpos[:, 0] = torch.minimum(qpos[:, 0], limit_x)
         env.backend.set_state(env_ids, qpos, qvel)
 

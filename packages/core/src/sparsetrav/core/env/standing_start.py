@@ -1,0 +1,91 @@
+"""Randomized standing starts the physics can begin from: no limb inside another, soles on
+the floor.
+
+The paper's initial joint offsets (±0.2 rad on every joint) applied to a standing
+keyframe at its base height leave most starts with a sole 1-4 cm inside the floor
+(99 of 128 jump-up starts over 1 cm, 92 of 128 ducking starts; 2026-12-14) and some
+with the two feet or a foot and a shin inside each other (up to 5 cm; 21 and 15 of
+128 over 5 mm), so the first substeps are the contact solver pushing solids apart
+rather than the robot standing. :func:`settle_standing_start` redraws the joint
+offsets of a start whose robot intersects itself (a few tries, then none) and
+moves the base height so the lowest robot point is ``floor_clearance`` above the
+floor. Base x/y, velocities and the offsets of every other start keep their draws.
+"""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+import torch
+
+from sparsetrav.core.env.randomization import InitialStateRandomization, _uniform
+
+
+class StandingStartProbe:
+    """Kinematic checks of a floating-base robot's starts on a CPU copy of the model.
+
+    ``lowest(qpos)`` (n,) lowest point of the robot's geoms (their bounding boxes) [m];
+    ``self_penetration(qpos)`` (n,) depth of the deepest contact between two of the
+    robot's own geoms (0: none) [m], as MuJoCo's collision finds it (only pairs the
+    model lets collide).
+    """
+
+    def __init__(self, model: mujoco.MjModel, base_body: int) -> None:
+        self.model, self.data = model, mujoco.MjData(model)
+        root = model.body_rootid[base_body]
+        self.robot = model.body_rootid[model.geom_bodyid] == root
+        self.geoms = np.flatnonzero(self.robot)
+
+    def _at(self, q: np.ndarray) -> None:
+        self.data.qpos[:] = q
+        mujoco.mj_kinematics(self.model, self.data)
+
+    def lowest(self, qpos: torch.Tensor) -> torch.Tensor:
+        out = np.zeros(qpos.shape[0])
+        aabb = self.model.geom_aabb[self.geoms]
+        for i, q in enumerate(qpos.numpy()):
+            self._at(q)
+            # z row of each geom's rotation: its box centre's height and half extent in z.
+            rz = self.data.geom_xmat[self.geoms].reshape(-1, 3, 3)[:, 2]
+            centre = self.data.geom_xpos[self.geoms, 2] + np.einsum("gj,gj->g", rz, aabb[:, :3])
+            out[i] = float((centre - np.einsum("gj,gj->g", np.abs(rz), aabb[:, 3:])).min())
+        return torch.from_numpy(out)
+
+    def self_penetration(self, qpos: torch.Tensor) -> torch.Tensor:
+        out = np.zeros(qpos.shape[0])
+        for i, q in enumerate(qpos.numpy()):
+            self.data.qpos[:] = q
+            mujoco.mj_fwdPosition(self.model, self.data)  # kinematics through collision
+            con = self.data.contact
+            own = self.robot[con.geom1] & self.robot[con.geom2]
+            if own.any():
+                out[i] = max(0.0, -float(con.dist[own].min()))
+        return torch.from_numpy(out)
+
+
+def settle_standing_start(qpos: torch.Tensor, nominal_joints: torch.Tensor,
+                          cfg: InitialStateRandomization, gen: torch.Generator,
+                          probe: StandingStartProbe, floor_z: float = 0.0,
+                          floor_clearance: float = 0.002, max_penetration: float = 0.002,
+                          tries: int = 4) -> dict[str, int]:
+    """In place on ``qpos`` (n, 7 + J) whose joints hold randomized offsets from
+    ``nominal_joints`` (J,) or (n, J): redraw the offsets of starts whose robot penetrates itself
+    by more than ``max_penetration`` (up to ``tries`` times, then the nominal joints),
+    then set each base height so the lowest robot point is ``floor_clearance`` above
+    ``floor_z``. Returns how many starts were redrawn and how many fell back."""
+    redrawn = 0
+    nominal = nominal_joints.to(qpos.dtype).expand(qpos.shape[0], -1)
+    bad = probe.self_penetration(qpos) > max_penetration
+    for _ in range(tries):
+        if not bad.any():
+            break
+        ids = bad.nonzero().flatten()
+        redrawn += len(ids)
+        offsets = _uniform((len(ids), qpos.shape[1] - 7),
+                           (-cfg.joint_position, cfg.joint_position), gen)
+        qpos[ids, 7:] = nominal[ids] + offsets
+        bad[ids] = probe.self_penetration(qpos[ids]) > max_penetration
+    fallback = int(bad.sum())
+    qpos[bad, 7:] = nominal[bad]
+    qpos[:, 2] += floor_z + floor_clearance - probe.lowest(qpos).to(qpos.dtype)
+    return {"redrawn": redrawn, "fallback": fallback}
