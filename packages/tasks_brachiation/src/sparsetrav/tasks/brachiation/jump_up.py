@@ -5,8 +5,8 @@ Start
     ladder, with the paper's initial-state randomization (base x/y, base and
     joint velocities, joint offsets; offsets redrawn where the robot would
     intersect itself, soles put on the floor: ``core.env.standing_start``;
-    starts moved clear of the ladder's posts: ``start_clearance``). The nominal pose raises the arms, so the
-    first steps lift them overhead.
+    starts moved clear of the ladder's posts: ``start_clearance``). The
+    nominal pose raises the arms, so the first steps lift them overhead.
 Command
     Goal = the first bar's centre (x, y); no trigger. The teacher is driven by
     contact targets, not by the goal: the targets are the bar axes themselves.

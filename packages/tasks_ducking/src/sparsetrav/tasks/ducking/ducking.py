@@ -80,8 +80,8 @@ import torch
 
 from sparsetrav.core.env.balance_assist import BalanceAssistConfig
 from sparsetrav.core.env.randomization import perturb_initial_state
-from sparsetrav.core.env.standing_start import StandingStartProbe, settle_standing_start
 from sparsetrav.core.env.rewards import RewardTerm
+from sparsetrav.core.env.standing_start import StandingStartProbe, settle_standing_start
 from sparsetrav.core.env.task import Task, TaskConfig
 from sparsetrav.core.env.terrain_pool import TerrainPool
 from sparsetrav.tasks.ducking.height_map import HeightMap, HeightMapConfig, base_yaw
