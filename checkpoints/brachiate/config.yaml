@@ -1,6 +1,6 @@
 task: brachiate
 num_envs: 256
-iterations: 5000
+iterations: 4500
 seed: 0
 num_steps_per_env: 24
 save_interval: 25
