@@ -24,32 +24,42 @@ from sparsetrav.core.env.randomization import InitialStateRandomization, _unifor
 class StandingStartProbe:
     """Kinematic checks of a floating-base robot's starts on a CPU copy of the model.
 
-    ``lowest(qpos)`` (n,) lowest point of the robot's geoms (their bounding boxes) [m];
+    ``lowest(qpos)`` (n,) lowest point of the robot's geoms (their bounding boxes) [m],
+    ``planar_boxes(qpos)`` each geom's planar box around the base;
     ``self_penetration(qpos)`` (n,) depth of the deepest contact between two of the
     robot's own geoms (0: none) [m], as MuJoCo's collision finds it (only pairs the
     model lets collide).
     """
 
     def __init__(self, model: mujoco.MjModel, base_body: int) -> None:
-        self.model, self.data = model, mujoco.MjData(model)
+        self.model, self.data, self.base = model, mujoco.MjData(model), base_body
         root = model.body_rootid[base_body]
         self.robot = model.body_rootid[model.geom_bodyid] == root
         self.geoms = np.flatnonzero(self.robot)
 
-    def _at(self, q: np.ndarray) -> None:
-        self.data.qpos[:] = q
-        mujoco.mj_kinematics(self.model, self.data)
-
-    def lowest(self, qpos: torch.Tensor) -> torch.Tensor:
-        out = np.zeros(qpos.shape[0])
+    def boxes(self, qpos: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """World bounding boxes of the robot's geoms (n, G, 6) as (x_lo, x_hi, y_lo, y_hi,
+        z_lo, z_hi) and the base position (n, 3) [m], after a kinematics pass at each
+        start's joint angles (from the geoms' own boxes)."""
+        out, base = np.zeros((qpos.shape[0], len(self.geoms), 6)), np.zeros((qpos.shape[0], 3))
         aabb = self.model.geom_aabb[self.geoms]
         for i, q in enumerate(qpos.numpy()):
-            self._at(q)
-            # z row of each geom's rotation: its box centre's height and half extent in z.
-            rz = self.data.geom_xmat[self.geoms].reshape(-1, 3, 3)[:, 2]
-            centre = self.data.geom_xpos[self.geoms, 2] + np.einsum("gj,gj->g", rz, aabb[:, :3])
-            out[i] = float((centre - np.einsum("gj,gj->g", np.abs(rz), aabb[:, 3:])).min())
-        return torch.from_numpy(out)
+            self.data.qpos[:] = q
+            mujoco.mj_kinematics(self.model, self.data)
+            rot = self.data.geom_xmat[self.geoms].reshape(-1, 3, 3)
+            centre = self.data.geom_xpos[self.geoms] + np.einsum("gij,gj->gi", rot, aabb[:, :3])
+            extent = np.einsum("gij,gj->gi", np.abs(rot), aabb[:, 3:])
+            out[i, :, 0::2], out[i, :, 1::2] = centre - extent, centre + extent
+            base[i] = self.data.xpos[self.base]
+        return torch.from_numpy(out), torch.from_numpy(base)
+
+    def lowest(self, qpos: torch.Tensor) -> torch.Tensor:
+        return self.boxes(qpos)[0][..., 4].amin(dim=1)
+
+    def planar_boxes(self, qpos: torch.Tensor) -> torch.Tensor:
+        """(n, G, 4) (x_lo, x_hi, y_lo, y_hi) of each robot geom relative to the base [m]."""
+        boxes, base = self.boxes(qpos)
+        return boxes[..., :4] - base[:, None, [0, 0, 1, 1]]
 
     def self_penetration(self, qpos: torch.Tensor) -> torch.Tensor:
         out = np.zeros(qpos.shape[0])

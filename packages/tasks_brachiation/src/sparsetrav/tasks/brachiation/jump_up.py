@@ -79,7 +79,7 @@ from sparsetrav.tasks.brachiation.base import LadderTask, LadderTaskConfig, prog
 from sparsetrav.tasks.brachiation.geometry import closest_on_bars
 from sparsetrav.tasks.brachiation.hang_start import NominalPoseConfig
 from sparsetrav.tasks.brachiation.progress import ClosestApproach
-from sparsetrav.tasks.brachiation.start_clearance import GeomBoxes, clear_of_posts
+from sparsetrav.tasks.brachiation.start_clearance import clear_of_posts
 
 GRAVITY = 9.81  # [m/s²]
 
@@ -149,7 +149,6 @@ class JumpUp(LadderTask):
         self.stable_hang_steps = torch.zeros(n, dtype=torch.long)
         self.best_hang_steps = torch.zeros(n, dtype=torch.long)
         self.weight = float(env.model.body_subtreemass[env.ids.base]) * GRAVITY
-        self.geom_boxes = GeomBoxes(env.backend.model_of_env(0), env.ids.base)
         self.start_probe = StandingStartProbe(env.backend.model_of_env(0), env.ids.base)
 
     # -- episodes -------------------------------------------------------------------
@@ -169,7 +168,8 @@ class JumpUp(LadderTask):
                                   env.gen, self.start_probe)
             qpos[:, :2] = clear_of_posts(qpos[:, :2], self.ladder.of_env("start_posts")[env_ids],
                                          self.ladder.post_half_size,
-                                         self.geom_boxes(qpos.cpu()), c.post_clearance)
+                                         self.start_probe.planar_boxes(qpos.cpu()),
+                                         c.post_clearance)
         env.backend.set_state(env_ids, qpos, qvel)
         first_bar = self.ladder.of_env("centres")[env_ids, 0, :2]
         self.goal.reset(env_ids, first_bar, bar=torch.zeros(len(env_ids), dtype=torch.long))

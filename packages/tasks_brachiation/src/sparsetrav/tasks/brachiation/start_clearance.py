@@ -14,46 +14,16 @@ is 1.39 m tall, the lowest rail 1.57 m (first bar at 1.6 m, 5° tilt).
 
 from __future__ import annotations
 
-import mujoco
-import numpy as np
 import torch
-
-
-class GeomBoxes:
-    """Each robot geom's planar bounding box relative to the base, per start.
-
-    ``boxes(qpos)`` -> (n, G, 4) as (x_lo, x_hi, y_lo, y_hi) [m] for the G geoms of
-    the bodies under the base's root, after a kinematics pass at each start's own
-    joint angles (the joint-offset draws swing arms and legs by up to 0.2 rad).
-    """
-
-    def __init__(self, model: mujoco.MjModel, base_body: int) -> None:
-        self.model, self.base = model, base_body
-        self.data = mujoco.MjData(model)
-        root = model.body_rootid[base_body]
-        self.geoms = np.flatnonzero(model.body_rootid[model.geom_bodyid] == root)
-
-    def __call__(self, qpos: torch.Tensor) -> torch.Tensor:
-        out = np.zeros((qpos.shape[0], len(self.geoms), 4))
-        aabb = self.model.geom_aabb[self.geoms]
-        for i, q in enumerate(qpos.numpy()):
-            self.data.qpos[:] = q
-            mujoco.mj_kinematics(self.model, self.data)
-            rot = self.data.geom_xmat[self.geoms].reshape(-1, 3, 3)
-            centre = self.data.geom_xpos[self.geoms] + np.einsum("gij,gj->gi", rot, aabb[:, :3])
-            extent = np.einsum("gij,gj->gi", np.abs(rot), aabb[:, 3:])
-            rel = centre[:, :2] - self.data.xpos[self.base, :2]
-            out[i] = np.stack([rel[:, 0] - extent[:, 0], rel[:, 0] + extent[:, 0],
-                               rel[:, 1] - extent[:, 1], rel[:, 1] + extent[:, 1]], axis=1)
-        return torch.from_numpy(out)
 
 
 def clear_of_posts(xy: torch.Tensor, posts: torch.Tensor, post_half: float,
                    boxes: torch.Tensor, margin: float) -> torch.Tensor:
     """Base positions ``xy`` (n, 2) moved so every geom box (n, G, 4) (relative to the
-    base) clears the two start posts ``posts`` (n, 2, 2) (left, right; square, half
-    side ``post_half``, one x) by ``margin``: in y to between the posts, or, where no
-    y fits, in x to the nearer side of them. Returns a new tensor."""
+    base: ``core.env.standing_start.StandingStartProbe.planar_boxes``) clears the two
+    start posts ``posts`` (n, 2, 2) (left, right; square, half side ``post_half``, one
+    x) by ``margin``: in y to between the posts, or, where no y fits, in x to the
+    nearer side of them. Returns a new tensor."""
     out = xy.clone()
     x_lo, x_hi, y_lo, y_hi = boxes.unbind(-1)
     px, left, right = posts[:, 0, 0, None], posts[:, 0, 1], posts[:, 1, 1]
