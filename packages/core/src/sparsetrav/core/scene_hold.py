@@ -15,10 +15,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import torch
-from tqdm import tqdm
 
 from sparsetrav.core.actuation import ActuationPipeline
 from sparsetrav.core.plugins import Registry, RobotSpec, get_registry
+from sparsetrav.core.progress import progress as progress_bar
 from sparsetrav.core.scene import SceneBuilder
 from sparsetrav.core.sim import CpuBackend, SimConfig
 from sparsetrav.core.sim.actuated import ActuatedRobot
@@ -128,8 +128,8 @@ def hold_scene(cfg: HoldConfig, registry: Registry | None = None,
     steps = max(1, round(cfg.seconds / cfg.sim.control_dt))
     rec: dict[str, list] = {k: [] for k in ("time", "qpos", "height", "tilt", "v", "th", "tau")}
     forces: dict[str, list] = {limb: [] for limb in sensors}
-    bar = tqdm(range(steps), desc=f"{cfg.robot}/{cfg.scene}", unit="step", disable=not progress,
-               leave=False)
+    bar = progress_bar(range(steps), desc=f"{cfg.robot}/{cfg.scene}", unit="step",
+                       disable=not progress, leave=False)
     for _ in bar:
         actuated.control_step(targets)
         rec["time"].append(backend.time[0].item())

@@ -16,9 +16,9 @@ from dataclasses import dataclass
 
 import numpy as np
 import torch
-from tqdm import tqdm
 
 from sparsetrav.core.env.vec_env import SparsetravEnv
+from sparsetrav.core.progress import progress as progress_bar
 
 
 @dataclass(frozen=True)
@@ -50,8 +50,8 @@ def rollout(env: SparsetravEnv, cfg: RolloutConfig, out: pathlib.Path,
     episodes, successes = 0, 0.0
     obs = env.get_observations()
     start = time.perf_counter()
-    for step in tqdm(range(cfg.steps), desc=f"rollout {env.task.name}", unit="step",
-                     disable=not progress):
+    for step in progress_bar(range(cfg.steps), desc=f"rollout {env.task.name}", unit="step",
+                             disable=not progress):
         if cfg.actions == "zero":
             actions = torch.zeros(env.num_envs, env.num_actions)
         elif cfg.actions == "random":

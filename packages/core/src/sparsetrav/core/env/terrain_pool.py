@@ -23,8 +23,8 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 import torch
-from tqdm import tqdm
 
+from sparsetrav.core.progress import progress as progress_bar
 from sparsetrav.core.scene import SceneBuilder
 from sparsetrav.core.sim.backend import SimBackend
 
@@ -90,7 +90,8 @@ class TerrainPool:
             raise ValueError(f"levels: need {num_variants} values, got {self.levels.shape}")
         takes_level = "level" in inspect.signature(terrain.build).parameters
         self.infos, variants = [], []
-        for level in tqdm(self.levels, desc="terrain variants", disable=not progress, leave=False):
+        for level in progress_bar(self.levels, desc="terrain variants", disable=not progress,
+                                  leave=False):
             scene = SceneBuilder()
             kwargs = {"level": float(level)} if takes_level else {}
             self.infos.append(terrain.build(scene, rng, **kwargs))

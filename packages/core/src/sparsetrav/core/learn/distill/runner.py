@@ -26,7 +26,6 @@ from rsl_rl.models import MLPModel
 from rsl_rl.storage import RolloutStorage
 from rsl_rl.utils import resolve_callable
 from tensordict import TensorDict
-from tqdm import tqdm
 
 from sparsetrav.core.config import save_yaml, to_data
 from sparsetrav.core.env.factory import make_env
@@ -45,6 +44,7 @@ from sparsetrav.core.learn.distill.stages import (
     with_teacher_group,
 )
 from sparsetrav.core.learn.teacher import latest_checkpoint, new_run_dir, seed_everything
+from sparsetrav.core.progress import progress as progress_bar
 
 STAGES = ("distill", "warmup", "ppo")
 
@@ -121,8 +121,8 @@ class DistillRun:
         self.env_steps = 0
         self.episodes = EpisodeStats(cfg.num_envs)
         total = cfg.distill_iterations + cfg.warmup_iterations + cfg.ppo_iterations
-        self.bar = tqdm(total=total, unit="it", desc=f"distill {cfg.task}",
-                        disable=not progress)
+        self.bar = progress_bar(total=total, unit="it", desc=f"distill {cfg.task}",
+                                disable=not progress)
 
     # -- stage algorithms -----------------------------------------------------------------
     def _aux(self) -> dict:
