@@ -34,6 +34,11 @@ class TaskConfig:
     lidar_overrides: tuple[str, ...] = ()  # --set style overrides of the sensor's config
     # Fading upright couple on the base for standing tasks (off unless the task turns it on).
     balance_assist: BalanceAssistConfig = field(default_factory=BalanceAssistConfig)
+    # Paid once, on the step an episode ends as a success (term "success"; 0 = no term).
+    success_bonus: float = 0.0
+    # End the episode on the step it first counts as a success: a termination (no
+    # bootstrap), counted as a success by the curriculum and the scorers.
+    end_on_success: bool = False
 
 
 class Task(abc.ABC):
@@ -94,7 +99,8 @@ class Task(abc.ABC):
         """Named (N,) bool failure terminations (time-outs are the env's)."""
 
     def success(self, env) -> torch.Tensor:
-        """(N,) bool: the episode counts as a success (drives the curriculum)."""
+        """(N,) bool: the episode counts as a success (drives the curriculum; with
+        ``end_on_success`` it ends the episode the first step it is true)."""
         return torch.zeros(env.num_envs, dtype=torch.bool)
 
     def phase(self, env) -> torch.Tensor:

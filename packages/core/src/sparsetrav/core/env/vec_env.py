@@ -6,7 +6,8 @@ actuation pipeline over 4 physics substeps → interval disturbances → sensors
 (lidar at 10 Hz, held between refreshes) → rewards (the shared base block +
 the task's block) → terminations (time-out vs failure) → curriculum update and
 auto-reset of finished envs → observations. ``extras["time_outs"]`` marks
-time-outs for bootstrapping; ``extras["log"]`` carries per-episode reward
+time-outs for bootstrapping (an episode ended by its success, ``end_on_success``,
+is a termination, not a time-out); ``extras["log"]`` carries per-episode reward
 terms, termination counts and curriculum levels.
 """
 
@@ -34,7 +35,7 @@ from sparsetrav.core.env.randomization import (
     apply_reset_actuation,
     apply_startup,
 )
-from sparsetrav.core.env.rewards import RewardManager
+from sparsetrav.core.env.rewards import RewardManager, success_terms
 from sparsetrav.core.env.task import Task
 from sparsetrav.core.plugins import Registry, get_registry
 from sparsetrav.core.sim import SimConfig, make_backend
@@ -122,8 +123,10 @@ class SparsetravEnv(VecEnv):
         self.base_reward_cfg = cfg.rewards
         task.setup(self)
         # These three default to device="cpu" (not the scope's device): pass ours.
-        self.rewards = RewardManager(base_reward_terms(cfg.rewards) + task.reward_terms(),
-                                     self.num_envs, self.dt, device=self.device)
+        self.ended_in_success = torch.zeros(self.num_envs, dtype=torch.bool)
+        self.rewards = RewardManager(base_reward_terms(cfg.rewards) + task.reward_terms()
+                                     + success_terms(task.config), self.num_envs, self.dt,
+                                     device=self.device)
         self.curriculum = LevelCurriculum(cfg.curriculum, self.num_envs, device=self.device)
         dr = cfg.randomization
         self.disturbances = Disturbances(dr.disturbances, self.num_envs, self.ids.torso, self.gen)
@@ -234,12 +237,18 @@ class SparsetravEnv(VecEnv):
             failed |= mask
         self.terminated = failed
         time_out = (self.episode_length_buf >= self.max_episode_length) & ~failed
+        # An episode that ends in a failure is no success, whatever it did before.
+        success = self.task.success(self) & ~failed
+        # Ended by its success: a termination for rsl-rl (no bootstrap), never a time-out.
+        succeeded = (success if self.task.config.end_on_success else torch.zeros_like(success))
+        self.terminated = failed | succeeded
+        time_out &= ~succeeded
+        done = failed | time_out | succeeded
+        # What the "success" term pays: the episode ends now, as a success.
+        self.ended_in_success = success & done
         # A diverged state's terms measure the solver's blow-up, not the policy: dropped.
         reward = self.rewards.compute(self, failed, void=diverged)
         reward = torch.nan_to_num(reward, nan=0.0, posinf=0.0, neginf=0.0)
-        done = failed | time_out
-        # An episode that ends in a failure is no success, whatever it did before.
-        success = self.task.success(self) & ~failed
 
         logs = {}
         reset_ids = torch.nonzero(done).flatten()
@@ -249,6 +258,8 @@ class SparsetravEnv(VecEnv):
             for name, mask in failures.items():
                 logs[f"Episode_Termination/{name}"] = mask[reset_ids].double().mean()
             logs["Episode_Termination/time_out"] = time_out[reset_ids].double().mean()
+            if self.task.config.end_on_success:
+                logs["Episode_Termination/success"] = succeeded[reset_ids].double().mean()
             logs["Episode/success"] = success[reset_ids].double().mean()
             self.curriculum.update(reset_ids, success[reset_ids], failed[reset_ids])
             self._reset(reset_ids)

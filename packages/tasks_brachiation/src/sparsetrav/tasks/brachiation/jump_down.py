@@ -8,7 +8,9 @@ Command
     jump-down trigger turns on after a delay drawn from ``trigger_delay_s``.
 Curriculum
     Ladder height (the default :class:`LadderConfig` curriculum). Success =
-    the stable-landing condition at the episode's end.
+    the stable-landing condition at the episode's end, or with
+    ``success_hold_s`` > 0 that condition held that long in a row after the
+    trigger (the suite's Down).
 
 Reward block (paper's table, "Task: jump-down"):
 
@@ -67,6 +69,7 @@ import torch
 
 from sparsetrav.core.env import BalanceAssistConfig, RewardTerm
 from sparsetrav.core.env.proprio import quat_rotate
+from sparsetrav.core.env.streak import extend_streak
 from sparsetrav.tasks.brachiation.base import LadderTask, LadderTaskConfig
 from sparsetrav.tasks.brachiation.geometry import uprightness, yaw
 
@@ -100,6 +103,11 @@ class JumpDownConfig(LadderTaskConfig):
     release_turn: float = 2.0
     release_clearance_m: float = 0.15
     """Hook-to-bar clearance [m] at which the release_clearance term saturates."""
+    success_hold_s: float = 0.0
+    """0: success = landed upright at the episode's end. > 0: landed upright after the
+    trigger this long in a row at some step (the suite's Down at ``DOWN_HOLD_S``), which
+    ``end_on_success`` can end the episode on (landed upright at one instant is a touch
+    down, not a landing)."""
 
     def __post_init__(self) -> None:
         super().__post_init__()
@@ -107,6 +115,9 @@ class JumpDownConfig(LadderTaskConfig):
         if not 0.0 <= lo <= hi:
             raise ValueError(f"JumpDownConfig.trigger_delay_s={self.trigger_delay_s!r}: need "
                              "0 <= low <= high [s]")
+        if not self.success_hold_s >= 0:
+            raise ValueError(f"JumpDownConfig.success_hold_s={self.success_hold_s!r}: must be "
+                             ">= 0 [s]")
         for f in ("landing_below_bar", "root_height_sigma", "near_ground",
                   "release_clearance_m"):
             if not getattr(self, f) > 0:
@@ -131,6 +142,8 @@ class JumpDown(LadderTask):
         self.bar_z = torch.zeros(n, dtype=torch.float64)
         self.released = torch.zeros(n, dtype=torch.bool)
         self.left_bounds = torch.zeros(n, dtype=torch.bool)
+        self.landed_steps = torch.zeros(n, dtype=torch.long)
+        self.best_landed_steps = torch.zeros(n, dtype=torch.long)
         self.stand_height = float(self.stand_qpos[2])
 
     # -- episodes -------------------------------------------------------------------
@@ -154,11 +167,16 @@ class JumpDown(LadderTask):
         self.bar_z[env_ids] = self.ladder.of_env("centres")[env_ids, bar, 2]
         self.released[env_ids] = False
         self.left_bounds[env_ids] = False
+        self.landed_steps[env_ids] = 0
+        self.best_landed_steps[env_ids] = 0
 
     def bookkeep(self, env) -> None:
         off_bars = ~self.contacts.hand_at_bar.any(dim=1)
         self.released |= self.goal.trigger & off_bars
         self.left_bounds = self.out_of_bounds(env)
+        self.landed_steps = extend_streak(self.landed_steps,
+                                          self.goal.trigger & self.landed_upright(env))
+        self.best_landed_steps = torch.maximum(self.best_landed_steps, self.landed_steps)
 
     # -- rewards ----------------------------------------------------------------------
     def foot_z(self, env) -> torch.Tensor:
@@ -239,4 +257,6 @@ class JumpDown(LadderTask):
         return {"fell": self.fell(env), "out_of_bounds": self.left_bounds.clone()}
 
     def success(self, env) -> torch.Tensor:
+        if self.config.success_hold_s > 0:
+            return self.best_landed_steps.double() * env.dt >= self.config.success_hold_s
         return self.landed_upright(env)
