@@ -64,7 +64,16 @@ class _PhaseLog:
 
 class PhaseDistillation(Distillation):
     """Stage i. Loss per backward window of ``gradient_length`` steps:
-    Σ_t [MSE(student(o_t), a^T_{p_t}(o_t)) + aux_weight · L_centerline(t)]."""
+    Σ_t [MSE(student(o_t), a^T_{p_t}(o_t)) + aux_weight · L_centerline(t)].
+
+    ``update`` is this class's own (it adds the per-phase log and the auxiliary loss), so
+    it keeps its own GRU carry between updates (``student_carry``) instead of the parent's
+    private attribute, whose name changed within rsl-rl 5.x (5.5.1 ``last_hidden_states``,
+    5.5.2 ``last_student_hidden_state``). From the parent it uses only what its
+    constructor documents: ``student``, ``teacher``, ``storage``, ``transition``,
+    ``optimizer``, ``loss_fn``, ``num_learning_epochs``, ``gradient_length``,
+    ``max_grad_norm`` and ``num_updates`` (the same in rsl-rl 5.0.0–5.5.2).
+    """
 
     def __init__(self, student, teacher, storage, phase_names: tuple[str, ...] = ("main",),
                  aux_loss_fn: AuxLoss | None = None, aux_weight: float = 0.0,
@@ -73,6 +82,7 @@ class PhaseDistillation(Distillation):
         self.phase_names = tuple(phase_names)
         self.aux_loss_fn, self.aux_weight, self.aux_group = aux_loss_fn, aux_weight, aux_group
         self.teacher_loaded = True  # the PhaseTeacher is built from trained runs
+        self.student_carry = None  # GRU state at the end of the last update's rollout
 
     def act(self, obs: TensorDict) -> torch.Tensor:
         # DAgger: visit the student's states (its mean action), label with the teacher.
@@ -89,7 +99,7 @@ class PhaseDistillation(Distillation):
         total_bc = total_aux = 0.0
         count = 0
         for _ in range(self.num_learning_epochs):
-            self.student.reset(hidden_state=self.last_hidden_states[0])
+            self.student.reset(hidden_state=self.student_carry)
             self.student.detach_hidden_state()
             loss = 0.0
             for batch in self.storage.generator():
@@ -115,7 +125,7 @@ class PhaseDistillation(Distillation):
                 done = batch.dones.view(-1)
                 self.student.reset(done)
                 self.student.detach_hidden_state(done)
-        self.last_hidden_states = (self.student.get_hidden_state(), None)
+        self.student_carry = self.student.get_hidden_state()
         self.student.detach_hidden_state()
         self.student.update_normalization(self.storage.observations.flatten(0, 1))
         self.storage.clear()
@@ -134,6 +144,13 @@ class RegularizedPPO(PPO):
     value error (clipped as rsl-rl's when ``use_clipped_value_loss``); w_bc(k): the BC
     anchor schedule at this stage's k-th update; c_s = ``surrogate_coef`` (1 here).
     Multi-GPU, RND and symmetry are not supported (the student is recurrent).
+
+    ``update`` replaces rsl-rl's PPO update and reads these of the parent's attributes:
+    ``rnd``, ``symmetry``, ``is_multi_gpu``, ``desired_kl``, ``schedule``,
+    ``learning_rate``, ``optimizer``, ``clip_param``, ``use_clipped_value_loss``,
+    ``value_loss_coef``, ``entropy_coef``, ``max_grad_norm``, the storage's mini-batch
+    generators and their batch fields — as in rsl-rl 5.0.1 through 5.5.2 (checked by
+    reading each release's ``algorithms/ppo.py``).
     """
 
     surrogate_coef = 1.0
@@ -144,6 +161,7 @@ class RegularizedPPO(PPO):
                  aux_loss_fn: AuxLoss | None = None, aux_weight: float = 0.0,
                  aux_group: str = "aux", **kwargs) -> None:
         super().__init__(actor, critic, storage, **kwargs)
+        self.student_module = actor  # the uncompiled student, for save (rsl-rl 5.0 has no handle)
         if self.rnd or self.symmetry or self.is_multi_gpu:
             raise ValueError("RegularizedPPO supports neither RND, symmetry nor multi-GPU")
         self.teacher = teacher
@@ -251,7 +269,7 @@ class RegularizedPPO(PPO):
         return {**out, **log.losses()}
 
     def save(self) -> dict:
-        return {**super().save(), "student_state_dict": self._raw_actor.state_dict()}
+        return {**super().save(), "student_state_dict": self.student_module.state_dict()}
 
 
 class CriticWarmup(RegularizedPPO):
