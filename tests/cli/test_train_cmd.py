@@ -20,6 +20,9 @@ def _tiny_run(tmp_path):
     result = CliRunner().invoke(cli, ["train", "jump_down", "--iterations", "2", "--runs",
                                       str(tmp_path), *TINY])
     assert result.exit_code == 0, result.output
+    # rsl-rl's code-state notes ("Storing git diff for ...", "Could not find git
+    # repository ...") stay out of the user's output.
+    assert "git diff" not in result.output and "git repository" not in result.output
     (run,) = tmp_path.iterdir()
     return run
 

@@ -29,7 +29,9 @@ from rsl_rl.runners import OnPolicyRunner
 from rsl_rl.utils.logger import Logger
 from tqdm import tqdm
 
+from sparsetrav.core.checkpoints import CheckpointError, load_checkpoint
 from sparsetrav.core.env.snapshot import restore_env, snapshot_env
+from sparsetrav.core.progress import progress as progress_bar
 
 CURVE_FIELDS = ("iteration", "env_steps", "mean_reward", "mean_episode_length",
                 "curriculum_level", "success", "env_steps_per_s")
@@ -50,6 +52,12 @@ class CurveLogger(Logger):
         self.terms_path = curve_path.with_name("terms.csv")
         self.term_rows = [r for r in read_curve(self.terms_path)
                           if r["iteration"] <= (self.rows[-1]["iteration"] if self.rows else -1)]
+
+    def _store_code_state(self) -> list[str]:
+        # rsl-rl still writes <run>/git/<repo>.diff (the code state of the run), but its
+        # "Storing git diff for ..." line is not for the user's console.
+        with contextlib.redirect_stdout(io.StringIO()):
+            return super()._store_code_state()
 
     def _term_row(self, it: int, kwargs: dict) -> dict:
         keys = dict.fromkeys(k for e in self.ep_extras for k in e
@@ -175,7 +183,8 @@ class CurveRunner(OnPolicyRunner):
         state_path = resume_state_path(checkpoint)
         exact = state_path.exists()
         if exact:
-            state = torch.load(state_path, weights_only=False)
+            state = load_checkpoint(state_path, keys=STATE_KEYS, map_location=None,
+                                    kind="resume state")
             try:
                 restore_env(self.env, state["env"])
             except ValueError as err:
@@ -200,6 +209,10 @@ class CurveRunner(OnPolicyRunner):
         self.current_learning_iteration = it + 1
         return exact
 
+
+# What an rsl-rl OnPolicyRunner checkpoint and a resume state file must hold.
+CHECKPOINT_KEYS = ("actor_state_dict", "critic_state_dict", "optimizer_state_dict", "iter")
+STATE_KEYS = ("env", "rng", "episodes")
 
 # rsl-rl Logger attributes that carry episodes across iterations (the curve's inputs).
 EPISODE_STATS = ("rewbuffer", "lenbuffer", "cur_reward_sum", "cur_episode_length",

@@ -21,9 +21,11 @@ import warnings
 import numpy as np
 import torch
 
+from sparsetrav.core.checkpoints import load_checkpoint
 from sparsetrav.core.config import ConfigError, apply_overrides, load_yaml, save_yaml
 from sparsetrav.core.env.factory import make_env
 from sparsetrav.core.learn.action_space import ActionSpace
+from sparsetrav.core.learn.curve_runner import CHECKPOINT_KEYS
 from sparsetrav.core.learn.distributed import DistributedCurveRunner, RankInfo, finish, rank_config
 from sparsetrav.core.learn.train_config import TrainConfig
 
@@ -78,6 +80,8 @@ def train_teacher(cfg: TrainConfig, runs_root: pathlib.Path = pathlib.Path("runs
         checkpoint = latest_checkpoint(run_dir)
         if checkpoint is None:
             raise FileNotFoundError(f"--resume {run_dir}: no model_<it>.pt checkpoint in it")
+        # A bad file fails here, naming itself, before any env is built.
+        load_checkpoint(checkpoint, keys=CHECKPOINT_KEYS)
     elif info.is_main:
         run_dir, checkpoint = new_run_dir(pathlib.Path(runs_root), cfg.task), None
     else:

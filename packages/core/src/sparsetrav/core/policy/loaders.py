@@ -25,6 +25,7 @@ import numpy as np
 import torch
 from tensordict import TensorDict
 
+from sparsetrav.core.checkpoints import unreadable
 from sparsetrav.core.policy.metadata import MetadataError, PolicyMetadata
 
 
@@ -102,8 +103,11 @@ class OnnxPolicy(ExportedPolicy):
                               "(pip install onnxruntime)") from exc
         options = ort.SessionOptions()
         options.intra_op_num_threads = 1  # the sim uses the cores; one env batch is small
-        self.session = ort.InferenceSession(str(path), options,
-                                            providers=["CPUExecutionProvider"])
+        try:
+            self.session = ort.InferenceSession(str(path), options,
+                                                providers=["CPUExecutionProvider"])
+        except Exception as exc:  # onnxruntime's errors are not one type
+            raise unreadable(path, exc, "ONNX policy", zip_based=False) from exc
         names = [i.name for i in self.session.get_inputs()]
         want = list(metadata.io["inputs"])
         if names != want:
@@ -136,7 +140,10 @@ class TorchScriptPolicy(ExportedPolicy):
         super().__init__(metadata)
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", DeprecationWarning)  # torch.jit's deprecation notice
-            self.module = torch.jit.load(str(path), map_location="cpu").eval()
+            try:
+                self.module = torch.jit.load(str(path), map_location="cpu").eval()
+            except Exception as exc:  # a bad file to the user, whatever the type
+                raise unreadable(path, exc, "TorchScript policy") from exc
 
     def step_state(self, obs, lidar, h):
         with torch.no_grad():

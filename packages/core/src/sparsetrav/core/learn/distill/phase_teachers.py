@@ -33,6 +33,7 @@ import torch.nn as nn
 from rsl_rl.utils import resolve_callable
 from tensordict import TensorDict
 
+from sparsetrav.core.checkpoints import load_checkpoint
 from sparsetrav.core.config import load_yaml
 from sparsetrav.core.learn.action_space import ActionSpace
 from sparsetrav.core.learn.teacher import latest_checkpoint
@@ -99,7 +100,8 @@ def load_teacher(run_dir: str | pathlib.Path, obs: TensorDict, num_actions: int,
     if missing:
         raise TeacherMismatchError(f"teacher for phase {phase!r} reads groups {groups}; the "
                                    f"env has no {missing}")
-    state = torch.load(checkpoint, map_location="cpu", weights_only=False)["actor_state_dict"]
+    state = load_checkpoint(checkpoint, keys=("actor_state_dict",),
+                            kind=f"teacher checkpoint of phase {phase!r}")["actor_state_dict"]
     want_in, want_out = int(state["mlp.0.weight"].shape[1]), num_actions
     got_in = sum(int(x[g].shape[-1]) for g in groups)
     if got_in != want_in:
