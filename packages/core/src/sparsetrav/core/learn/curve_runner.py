@@ -144,6 +144,14 @@ class CurveRunner(OnPolicyRunner):
     def curve(self) -> list[dict]:
         return self.logger.rows
 
+    def learn(self, num_learning_iterations: int, init_at_random_ep_len: bool = False) -> None:
+        # An algorithm with exploration bounds (BoundedStdPPO) applies them before the
+        # first rollout, at the iteration training starts from (a resume counts on).
+        begin = getattr(self.alg, "begin", None)
+        if begin is not None:
+            begin(self.current_learning_iteration)
+        super().learn(num_learning_iterations, init_at_random_ep_len)
+
     def save(self, path: str, infos: dict | None = None) -> None:
         # State first: a kill between the two writes leaves the previous checkpoint
         # (with its state) as the latest, never a checkpoint without its state.

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from sparsetrav.core.learn.exploration import ExplorationConfig, algorithm_config
+
 
 @dataclass(frozen=True)
 class PPOConfig:
@@ -56,6 +58,8 @@ class TrainConfig:
     save_interval: int = 25  # iterations between checkpoints
     ppo: PPOConfig = field(default_factory=PPOConfig)
     policy: PolicyConfig = field(default_factory=PolicyConfig)
+    # Bounds / schedule of the action std (core.learn.exploration); off by default.
+    exploration: ExplorationConfig = field(default_factory=ExplorationConfig)
     task_overrides: tuple[str, ...] = ("lidar=false",)  # applied to the task config
     env_overrides: tuple[str, ...] = ()  # applied to EnvConfig
 
@@ -94,6 +98,7 @@ class TrainConfig:
                                            "init_std": p.init_std}},
             "critic": {"class_name": "MLPModel", "hidden_dims": list(p.critic_hidden),
                        "activation": p.activation, "obs_normalization": p.obs_normalization},
-            "algorithm": {"class_name": "PPO", **self.ppo.__dict__},
+            "algorithm": {"class_name": "PPO", **self.ppo.__dict__,
+                          **algorithm_config(self.exploration)},
             "multi_gpu": None,
         }
