@@ -7,7 +7,9 @@ step which teacher is active (:attr:`Traverse.phases`, observation group
 "phase"); the reward is the active phase's block, exactly as the standalone
 teacher computes it, under the names ``<phase>_<term>``. The three blocks'
 bookkeeping (closest-approach progress, release latches) restarts when their
-phase begins, so progress counts from the phase's first step.
+phase begins, so progress counts from the phase's first step. Terms keep every
+field of the teacher's (per event or per second, forfeited on failure): an episode
+that fails hands back the progress it earned, in whichever phases it earned it.
 
 Phase detector (monotonic, one step at most per control step):
 
@@ -28,6 +30,7 @@ the jump-down stable-landing condition, in the ``jump_down`` phase.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 
 import torch
@@ -133,8 +136,10 @@ class Traverse(LadderTask):
         terms = []
         for index, (name, block) in enumerate(self.blocks.items()):
             for term in block.reward_terms():
-                terms.append(RewardTerm(f"{name}_{term.name}", self._in_phase(term.fn, index),
-                                        term.weight, term.dt_scaled))
+                # replace(), not a new RewardTerm: every other field (dt_scaled,
+                # forfeit_on_failure, ...) stays the standalone teacher's.
+                terms.append(dataclasses.replace(term, name=f"{name}_{term.name}",
+                                                 fn=self._in_phase(term.fn, index)))
         return terms
 
     def _in_phase(self, fn, index: int):
