@@ -1,4 +1,5 @@
-"""``sparsetrav evaluate POLICY --suite sim2sim``: the paper's sim-to-sim tables for a policy."""
+"""``sparsetrav evaluate POLICY --suite sim2sim``: the paper's sim-to-sim tables for a policy;
+``--suite levels``: a teacher run's success at fixed curriculum levels."""
 
 from __future__ import annotations
 
@@ -9,7 +10,7 @@ import click
 from sparsetrav.core.config import ConfigError
 from sparsetrav.core.plugins import PluginError
 
-SUITES = ("sim2sim",)
+SUITES = ("sim2sim", "levels")
 
 
 @click.command()
@@ -29,20 +30,42 @@ SUITES = ("sim2sim",)
 @click.option("--set", "overrides", multiple=True, metavar="KEY=VALUE",
               help="Sim2SimConfig field, e.g. heights=[1.7,1.8], profile.cone=pyramidal, "
                    "traverse_episode_s=10. Repeatable.")
+@click.option("--levels", "levels", default="0,0.25,0.5,0.75,1", show_default=True,
+              help="--suite levels: curriculum levels to freeze, comma-separated.")
+@click.option("--episodes", type=int, default=128, show_default=True,
+              help="--suite levels: episodes (envs, one episode each) per level.")
+@click.option("--validation/--no-validation", default=True, show_default=True,
+              help="--suite levels: also run level 1 under the validation profile.")
+@click.option("--seed", type=int, default=0, show_default=True, help="--suite levels: env seed.")
 @click.option("--model-extension", type=click.Path(dir_okay=False, path_type=pathlib.Path),
               default=None, help="A `sparsetrav sysid` fitted.yaml applied to the simulator.")
 def evaluate(policy: str, suite: str, trials: int, out: pathlib.Path | None, video: bool,
              parts: tuple[str, ...], fmt: str | None, overrides: tuple[str, ...],
-             model_extension: pathlib.Path | None = None) -> None:
+             model_extension: pathlib.Path | None = None, levels: str = "0,0.25,0.5,0.75,1",
+             episodes: int = 128, validation: bool = True, seed: int = 0) -> None:
     """Evaluate POLICY (an exported policy folder, or the baselines `zero` / `random`).
 
     Writes sim2sim.json, sim2sim.md (the paper's table), PNG plots and, with
-    --video, one MP4 per configuration.
+    --video, one MP4 per configuration. With --suite levels, POLICY is a `sparsetrav
+    train` run folder (e.g. checkpoints/jump_up); --set takes task./env. overrides and
+    levels.json, levels.md and levels.png go to --out [default: the run folder].
     """
     from sparsetrav.core.config import apply_overrides
     from sparsetrav.core.evaluate import Sim2SimConfig, resolve_policy, run_sim2sim
     from sparsetrav.core.policy import MetadataError
 
+    if suite == "levels":
+        from sparsetrav.cli.levels_cmd import evaluate_levels
+
+        try:
+            results = evaluate_levels(policy, levels, episodes, validation, seed, out,
+                                      overrides)
+        except (PluginError, ConfigError, MetadataError, ValueError, FileNotFoundError,
+                RuntimeError) as exc:
+            raise click.ClickException(str(exc)) from exc
+        for key, path in results["files"].items():
+            click.echo(f"{key}: {path}")
+        return
     try:
         factory, default_parts, name = resolve_policy(policy, fmt)
         cfg = Sim2SimConfig(trials=trials, video=video,

@@ -20,6 +20,7 @@ from sparsetrav.cli.env_cmd import env
 from sparsetrav.cli.evaluate_cmd import evaluate
 from sparsetrav.cli.lidar_cmd import lidar
 from sparsetrav.cli.plugins_cmd import plugins
+from sparsetrav.cli.scoreboard_cmd import scoreboard
 from sparsetrav.cli.sysid_cmd import sysid
 from sparsetrav.cli.train_cmd import train
 
@@ -65,6 +66,7 @@ cli.add_command(lidar)
 cli.add_command(train)
 cli.add_command(distill)
 cli.add_command(evaluate)
+cli.add_command(scoreboard)
 cli.add_command(ablate)
 cli.add_command(deploy)
 cli.add_command(sysid)
