@@ -132,13 +132,26 @@ class CurveRunner(OnPolicyRunner):
         curve_path = pathlib.Path(log_dir) / "curve.csv"
         previous = read_curve(curve_path)
         # ``iterations`` is the run's planned total; a resumed run starts the bar part-way.
-        self.bar = tqdm(total=max(iterations, len(previous)), initial=len(previous), unit="it",
-                        desc=f"train {train_cfg.get('run_name', '')}", disable=not progress)
+        self.bar = progress_bar(total=max(iterations, len(previous)), initial=len(previous),
+                                unit="it", desc=f"train {train_cfg.get('run_name', '')}",
+                                disable=not progress)
         self.logger = CurveLogger(log_dir=log_dir, cfg=self.cfg, env_cfg=env.cfg,
                                   num_envs=env.num_envs, is_distributed=self.is_distributed,
                                   gpu_world_size=self.gpu_world_size,
                                   gpu_global_rank=self.gpu_global_rank, device=device,
                                   curve_path=curve_path, bar=self.bar, previous=previous)
+
+    def load(self, path: str, load_cfg: dict | None = None, strict: bool = True,
+             map_location: str | None = None) -> dict:
+        """rsl-rl's ``load``, refusing a bad file with a :class:`CheckpointError` that names it."""
+        load_checkpoint(path, keys=CHECKPOINT_KEYS, map_location="cpu")
+        try:
+            return super().load(path, load_cfg=load_cfg, strict=strict,
+                                map_location=map_location)
+        except (RuntimeError, KeyError) as exc:  # state dicts that do not fit this run's nets
+            first = (str(exc).strip().splitlines() or [type(exc).__name__])[0]
+            raise CheckpointError(f"checkpoint {path}: does not fit this run's networks "
+                                  f"({first})") from exc
 
     @property
     def curve(self) -> list[dict]:
