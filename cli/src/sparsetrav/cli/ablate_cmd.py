@@ -8,7 +8,7 @@ import pathlib
 import click
 
 from sparsetrav.cli.distill_cmd import parse_teachers
-from sparsetrav.core.config import ConfigError, apply_overrides
+from sparsetrav.core.config import ConfigError
 from sparsetrav.core.plugins import PluginError
 
 
@@ -29,7 +29,8 @@ def ablate() -> None:
               help="Control steps of the held-out rollout each student is judged on.")
 @click.option("--eval-seed", type=int, default=12345, show_default=True)
 @click.option("--set", "overrides", multiple=True, metavar="KEY=VALUE",
-              help="DistillConfig field for every student, e.g. num_steps_per_env=16.")
+              help="For every student: env.<EnvConfig key>, task.<task config key> or a "
+                   "DistillConfig field, e.g. num_steps_per_env=16.")
 @click.option("--runs", type=click.Path(path_type=pathlib.Path), default="runs",
               show_default=True, help="Where the students' run folders go.")
 @click.option("--out", type=click.Path(path_type=pathlib.Path), default=None,
@@ -39,15 +40,19 @@ def encoders(teachers: tuple[str, ...], task: str, iterations: int, num_envs: in
              out: pathlib.Path | None) -> None:
     """Distill AME-2 + aux, AME-2, CNN, MLP and blind students from the same teachers and
     data budget; BC loss per phase and the centerline probe, as the paper's table."""
+    from sparsetrav.core.config.sections import apply_run_overrides
+    from sparsetrav.core.env.factory import default_task_config
+    from sparsetrav.core.env.vec_env import EnvConfig
     from sparsetrav.core.learn.ablation import ablate_encoders
     from sparsetrav.core.learn.distill.distill_config import DistillConfig
     from sparsetrav.core.learn.distill.phase_teachers import TeacherMismatchError
 
     out = out or runs / f"ablation-{dt.datetime.now():%Y%m%d-%H%M%S}"
     try:
-        base = apply_overrides(DistillConfig(task=task, teachers=parse_teachers(teachers),
-                                             num_envs=num_envs, seed=seed,
-                                             distill_iterations=iterations), overrides)
+        base = apply_run_overrides(DistillConfig(task=task, teachers=parse_teachers(teachers),
+                                                 num_envs=num_envs, seed=seed,
+                                                 distill_iterations=iterations),
+                                   overrides, EnvConfig(), default_task_config(task))
         result = ablate_encoders(base, runs, out, eval_steps=eval_steps, eval_seed=eval_seed)
     except (TeacherMismatchError, PluginError, ConfigError, ValueError, FileNotFoundError) as exc:
         raise click.ClickException(str(exc)) from exc

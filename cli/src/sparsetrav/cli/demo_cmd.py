@@ -122,20 +122,24 @@ def _rollout(out: pathlib.Path, steps: int, render: bool) -> dict:
 @click.option("--height", type=int, default=480, show_default=True)
 @click.option("--model-extension", type=click.Path(dir_okay=False, path_type=pathlib.Path),
               default=None, help="A `sparsetrav sysid` fitted.yaml applied to the simulator.")
+@click.option("--set", "overrides", multiple=True, metavar="KEY=VALUE",
+              help="env.sim.<SimConfig key> (env.sim.nthread=1) or a HoldConfig field "
+                   "(terrain_level=0.5). Repeatable.")
 def render(robot: str, scene: str, terrain: str | None, seconds: float, seed: int,
            out: pathlib.Path, width: int, height: int,
-           model_extension: pathlib.Path | None = None) -> None:
+           model_extension: pathlib.Path | None = None, overrides: tuple[str, ...] = ()) -> None:
     """Hold a robot in a scene under PD and render PNG + MP4 offscreen (MUJOCO_GL=egl)."""
     import numpy as np
 
     from sparsetrav.core.render import CameraConfig, ensure_offscreen_gl
     from sparsetrav.core.render.trace_video import render_qpos_trace
-    from sparsetrav.core.scene_hold import HoldConfig, hold_scene
+    from sparsetrav.core.scene_hold import HoldConfig, apply_hold_overrides, hold_scene
 
     ensure_offscreen_gl()
     try:
         cfg = HoldConfig(robot=robot, scene=scene, terrain=terrain, seconds=seconds, seed=seed,
                          model_extension=str(model_extension or ""))
+        cfg = apply_hold_overrides(cfg, overrides)
         model, trace = hold_scene(cfg)
         camera = CameraConfig(width=width, height=height)
     except (PluginError, ConfigError, ValueError) as exc:

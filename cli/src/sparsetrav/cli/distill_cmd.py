@@ -6,7 +6,7 @@ import pathlib
 
 import click
 
-from sparsetrav.core.config import ConfigError, apply_overrides
+from sparsetrav.core.config import ConfigError
 from sparsetrav.core.plugins import PluginError
 
 
@@ -46,14 +46,18 @@ def export_student_of_run(run) -> dict:
 @click.option("--num-envs", type=int, default=64, show_default=True)
 @click.option("--seed", type=int, default=0, show_default=True)
 @click.option("--set", "overrides", multiple=True, metavar="KEY=VALUE",
-              help="DistillConfig field, e.g. distill_iterations=500, bc.schedule=exponential, "
-                   "ppo.learning_rate=3e-5, task_overrides=[terrain_variants=8]. Repeatable.")
+              help="env.<EnvConfig key> (env.sim.nthread=1), task.<task config key> "
+                   "(task.terrain_variants=8) or a DistillConfig field (distill_iterations=500, "
+                   "bc.schedule=exponential, ppo.learning_rate=3e-5). Repeatable.")
 @click.option("--out", type=click.Path(path_type=pathlib.Path), default="runs",
               show_default=True, help="Where the run folder goes.")
 def distill(teachers: tuple[str, ...], task: str, encoder: str, aux_centerline: bool | None,
             num_envs: int, seed: int, overrides: tuple[str, ...], out: pathlib.Path) -> None:
     """Distill privileged teachers into the perceptive student: DAgger BC, critic warmup,
     regularized PPO (checkpoints, curve.csv)."""
+    from sparsetrav.core.config.sections import apply_run_overrides
+    from sparsetrav.core.env.factory import default_task_config
+    from sparsetrav.core.env.vec_env import EnvConfig
     from sparsetrav.core.learn.distill.distill_config import DistillConfig
     from sparsetrav.core.learn.distill.phase_teachers import TeacherMismatchError
     from sparsetrav.core.learn.distill.runner import distill as run_distill
@@ -61,9 +65,10 @@ def distill(teachers: tuple[str, ...], task: str, encoder: str, aux_centerline: 
     if aux_centerline is None:
         aux_centerline = task == "traverse"
     try:
-        cfg = apply_overrides(DistillConfig(task=task, teachers=parse_teachers(teachers),
-                                            encoder=encoder, aux_centerline=aux_centerline,
-                                            num_envs=num_envs, seed=seed), overrides)
+        cfg = apply_run_overrides(DistillConfig(task=task, teachers=parse_teachers(teachers),
+                                                encoder=encoder, aux_centerline=aux_centerline,
+                                                num_envs=num_envs, seed=seed),
+                                  overrides, EnvConfig(), default_task_config(task))
         summary = run_distill(cfg, out, on_finish=export_student_of_run)
     except (TeacherMismatchError, PluginError, ConfigError, ValueError, FileNotFoundError) as exc:
         raise click.ClickException(str(exc)) from exc

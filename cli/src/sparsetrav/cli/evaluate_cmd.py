@@ -28,8 +28,9 @@ SUITES = ("sim2sim", "levels")
 @click.option("--format", "fmt", type=click.Choice(("onnx", "torchscript")), default=None,
               help="Which exported file to run [default: ONNX].")
 @click.option("--set", "overrides", multiple=True, metavar="KEY=VALUE",
-              help="Sim2SimConfig field, e.g. heights=[1.7,1.8], profile.cone=pyramidal, "
-                   "traverse_episode_s=10. Repeatable.")
+              help="env.<EnvConfig key> (env.sim.nthread=1), task.<task config key> or a "
+                   "Sim2SimConfig field (heights=[1.7,1.8], profile.cone=pyramidal). "
+                   "Repeatable.")
 @click.option("--levels", "levels", default="0,0.25,0.5,0.75,1", show_default=True,
               help="--suite levels: curriculum levels to freeze, comma-separated.")
 @click.option("--episodes", type=int, default=128, show_default=True,
@@ -50,8 +51,8 @@ def evaluate(policy: str, suite: str, trials: int, out: pathlib.Path | None, vid
     train` run folder (e.g. checkpoints/jump_up); --set takes task./env. overrides and
     levels.json, levels.md and levels.png go to --out [default: the run folder].
     """
-    from sparsetrav.core.config import apply_overrides
     from sparsetrav.core.evaluate import Sim2SimConfig, resolve_policy, run_sim2sim
+    from sparsetrav.core.evaluate.suite import apply_sim2sim_overrides
     from sparsetrav.core.policy import MetadataError
 
     if suite == "levels":
@@ -70,7 +71,7 @@ def evaluate(policy: str, suite: str, trials: int, out: pathlib.Path | None, vid
         factory, default_parts, name = resolve_policy(policy, fmt)
         cfg = Sim2SimConfig(trials=trials, video=video,
                             parts=tuple(parts) or default_parts or ("traverse", "ducking"))
-        cfg = apply_overrides(cfg, overrides)
+        cfg = apply_sim2sim_overrides(cfg, overrides)
         if model_extension is not None:
             import dataclasses
 

@@ -7,7 +7,7 @@ import pathlib
 
 import click
 
-from sparsetrav.core.config import ConfigError, apply_overrides
+from sparsetrav.core.config import ConfigError
 from sparsetrav.core.plugins import PluginError
 
 
@@ -23,8 +23,9 @@ from sparsetrav.core.plugins import PluginError
 @click.option("--runs", type=click.Path(path_type=pathlib.Path), default="runs",
               show_default=True, help="Where new run folders go.")
 @click.option("--set", "overrides", multiple=True, metavar="KEY=VALUE",
-              help="TrainConfig field, e.g. ppo.learning_rate=3e-4 or "
-                   "task_overrides=[lidar=false,episode_length_s=8]. Repeatable. With "
+              help="env.<EnvConfig key> (env.sim.nthread=1), task.<task config key> "
+                   "(task.episode_length_s=8) or a TrainConfig field (ppo.learning_rate=3e-4). "
+                   "Repeatable. With "
                    "--resume, only ppo.* fields (e.g. a new learning rate).")
 @click.option("--model-extension", type=click.Path(dir_okay=False, path_type=pathlib.Path),
               default=None, help="A `sparsetrav sysid` fitted.yaml applied to the simulator.")
@@ -37,15 +38,19 @@ def train(task: str, num_envs: int, iterations: int | None, seed: int, resume: p
     with the state file saved beside it, bit-exactly as if never interrupted.
 
     Multi-GPU: torchrun --nproc_per_node=N --no-python sparsetrav train TASK
-    --set env_overrides=[sim.backend=warp,sim.device=cuda:0] runs one rank per GPU
+    --set env.sim.backend=warp --set env.sim.device=cuda:0 runs one rank per GPU
     (cuda:LOCAL_RANK, seed + RANK, --num-envs per GPU); rank 0 writes the run.
     """
+    from sparsetrav.core.config.sections import apply_run_overrides
+    from sparsetrav.core.env.factory import default_task_config
+    from sparsetrav.core.env.vec_env import EnvConfig
     from sparsetrav.core.learn.teacher import train_teacher
     from sparsetrav.core.learn.train_config import TrainConfig
 
     try:
-        cfg = apply_overrides(TrainConfig(task=task, num_envs=num_envs,
-                                          iterations=iterations or 100, seed=seed), overrides)
+        cfg = apply_run_overrides(TrainConfig(task=task, num_envs=num_envs,
+                                              iterations=iterations or 100, seed=seed),
+                                  overrides, EnvConfig(), default_task_config(task))
         if model_extension is not None:
             from sparsetrav.core.sysid.extension import load_extension
 

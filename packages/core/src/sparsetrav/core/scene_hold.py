@@ -10,13 +10,17 @@ what the demo checks.
 
 from __future__ import annotations
 
+import dataclasses
 import inspect
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 
 import numpy as np
 import torch
 
 from sparsetrav.core.actuation import ActuationPipeline
+from sparsetrav.core.config import ConfigError
+from sparsetrav.core.config.sections import apply_own, check_section, route
 from sparsetrav.core.plugins import Registry, RobotSpec, get_registry
 from sparsetrav.core.progress import progress as progress_bar
 from sparsetrav.core.scene import SceneBuilder
@@ -45,6 +49,20 @@ class HoldConfig:
             raise ValueError(f"num_envs={self.num_envs}: need at least one environment")
         if not 0.0 <= self.terrain_level <= 1.0:
             raise ValueError(f"terrain_level={self.terrain_level}: must lie in [0, 1]")
+
+
+def apply_hold_overrides(cfg: HoldConfig, overrides: Iterable[str]) -> HoldConfig:
+    """``--set`` of ``sparsetrav render``: ``env.sim.*`` sets the simulator, as it does for
+    every env; any other key is a HoldConfig field (``terrain_level=0.5``)."""
+    own, routed = route(overrides, ("env",))
+    cfg = apply_own(cfg, own, {"env.sim": cfg.sim})
+    not_sim = [o for o in routed["env"] if not o.startswith("sim.")]
+    if not_sim:
+        raise ConfigError("env." + not_sim[0].partition("=")[0].strip(),
+                          "render holds a scene without an env: only env.sim.* applies",
+                          expected="env.sim.<SimConfig key>")
+    sim = check_section(cfg.sim, [o.removeprefix("sim.") for o in routed["env"]], "env.sim")
+    return dataclasses.replace(cfg, sim=sim)
 
 
 @dataclass

@@ -41,24 +41,32 @@ def parse_override(text: str) -> tuple[str, Any]:
     return key, value
 
 
-def set_path(cfg: Any, key: str, value: Any) -> Any:
-    """A copy of ``cfg`` with the dotted field ``key`` set to ``value`` (type-checked)."""
+def set_path(cfg: Any, key: str, value: Any, prefix: str = "") -> Any:
+    """A copy of ``cfg`` with the dotted field ``key`` set to ``value`` (type-checked).
+
+    ``prefix`` is where ``cfg`` sits in the command's key space (``"env."`` for an
+    EnvConfig a command reaches as ``env.*``): errors name keys and sections with it.
+    """
     root = type(cfg)
     parts = key.split(".")
 
-    def recurse(node: Any, i: int, prefix: str) -> Any:
+    def recurse(node: Any, i: int, at: str) -> Any:
         name = parts[i]
-        path = f"{prefix}{name}"
+        path = f"{at}{name}"
         if not (dataclasses.is_dataclass(node) and not isinstance(node, type)):
-            raise ConfigError(prefix.rstrip("."), f"is a {type(node).__name__}, not a section; "
-                              f"cannot set {key!r}", suggestion=closest(key, all_keys(root)))
+            raise ConfigError(prefix + at.rstrip("."), f"is a {type(node).__name__}, not a "
+                              f"section; cannot set {prefix + key!r}",
+                              suggestion=_prefixed(prefix, closest(key, all_keys(root))))
         types_ = field_types(type(node))
         if name not in types_:
-            raise ConfigError(key, f"unknown key in {type(node).__name__}",
-                              expected="one of " + ", ".join(prefix + n for n in types_),
-                              suggestion=_suggest(root, parts, i, prefix, list(types_)))
+            section = (prefix + at).rstrip(".")
+            where = f"section {section} ({type(node).__name__})" if section else type(node).__name__
+            raise ConfigError(prefix + key, f"unknown key in {where}",
+                              expected="one of " + ", ".join(prefix + at + n for n in types_),
+                              suggestion=_prefixed(prefix, _suggest(root, parts, i, at,
+                                                                    list(types_))))
         if i == len(parts) - 1:
-            new = coerce(types_[name], value, path)
+            new = coerce(types_[name], value, prefix + path)
         else:
             child = getattr(node, name)
             if child is None and _dataclass_in(types_[name]) is not None:
@@ -67,9 +75,15 @@ def set_path(cfg: Any, key: str, value: Any) -> Any:
         try:
             return dataclasses.replace(node, **{name: new})
         except (TypeError, ValueError) as exc:
-            raise ConfigError(path, str(exc)) from exc
+            if isinstance(exc, ConfigError):
+                raise
+            raise ConfigError(prefix + path, str(exc)) from exc
 
     return recurse(cfg, 0, "")
+
+
+def _prefixed(prefix: str, key: str | None) -> str | None:
+    return None if key is None else prefix + key
 
 
 def _suggest(root: type, parts: list[str], i: int, prefix: str, names: list[str]) -> str | None:
@@ -81,9 +95,10 @@ def _suggest(root: type, parts: list[str], i: int, prefix: str, names: list[str]
     return mended if mended in all_keys(root) else prefix + best
 
 
-def apply_overrides(cfg: Any, overrides: Iterable[str]) -> Any:
-    """Apply ``KEY=VALUE`` strings in order and return the new config."""
+def apply_overrides(cfg: Any, overrides: Iterable[str], prefix: str = "") -> Any:
+    """Apply ``KEY=VALUE`` strings in order and return the new config (``prefix``: see
+    :func:`set_path`)."""
     for text in overrides:
         key, value = parse_override(text)
-        cfg = set_path(cfg, key, value)
+        cfg = set_path(cfg, key, value, prefix)
     return cfg

@@ -22,13 +22,15 @@ from typing import Any, Literal, Union, get_args, get_origin
 class ConfigError(ValueError):
     """A config key or value that does not fit the schema.
 
-    ``key`` is the dotted path of the offending field, ``expected`` the type
-    the schema asks for and ``suggestion`` the closest valid key, if any.
+    ``key`` is the dotted path of the offending field, ``message`` what is wrong,
+    ``expected`` the type the schema asks for and ``suggestion`` the closest valid
+    key, if any.
     """
 
     def __init__(self, key: str, message: str, expected: str | None = None,
                  suggestion: str | None = None) -> None:
         self.key = key
+        self.message = message
         self.expected = expected
         self.suggestion = suggestion
         parts = [f"{key or '<root>'}: {message}"]

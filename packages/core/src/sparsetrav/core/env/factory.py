@@ -33,8 +33,13 @@ def make_env(task_name: str, num_envs: int | None = None, overrides: Sequence[st
     registry = registry or get_registry()
     spec = registry.get("task", task_name)
     task_over, env_over = split_overrides(overrides)
-    task_cfg = apply_overrides(spec.default_config(), task_over)
-    env_cfg = apply_overrides(EnvConfig(), env_over)
+    task_cfg = apply_overrides(spec.default_config(), task_over, prefix="task.")
+    env_cfg = apply_overrides(EnvConfig(), env_over, prefix="env.")
     if num_envs is not None:
-        env_cfg = apply_overrides(env_cfg, [f"num_envs={num_envs}"])
+        env_cfg = apply_overrides(env_cfg, [f"num_envs={num_envs}"], prefix="env.")
     return SparsetravEnv(spec.factory(task_cfg), env_cfg, registry=registry)
+
+
+def default_task_config(task_name: str, registry: Registry | None = None):
+    """The registered task's default config (what ``task.*`` overrides change)."""
+    return (registry or get_registry()).get("task", task_name).default_config()

@@ -27,7 +27,9 @@ from dataclasses import dataclass, field
 import numpy as np
 import torch
 
-from sparsetrav.core.env.vec_env import SparsetravEnv
+from sparsetrav.core.config import apply_overrides
+from sparsetrav.core.config.sections import apply_run_overrides, check_section
+from sparsetrav.core.env.vec_env import EnvConfig, SparsetravEnv
 from sparsetrav.core.evaluate.profile import ValidationProfile
 from sparsetrav.core.evaluate.scoring import (
     DOWN_HOLD_S,
@@ -67,6 +69,10 @@ class Sim2SimConfig:
     terrain_variants: int = 4
     """Ladder / obstacle variants per configuration (radius, width, tilt, clutter, bar yaw
     vary among them; the table's h, s or diameter, clearance do not)."""
+    env_overrides: tuple[str, ...] = ()
+    """``env.*`` changes of every configuration's EnvConfig, after the profile's."""
+    task_overrides: tuple[str, ...] = ()
+    """``task.*`` changes of every configuration's task config, after the suite's."""
     lidar: bool = True
     video: bool = False
     """Render one trial (env 0) per configuration as MP4."""
@@ -78,6 +84,19 @@ class Sim2SimConfig:
         if bad:
             raise ValueError(f"Sim2SimConfig.parts={self.parts!r}: unknown {bad}; choose from "
                              f"{PARTS}")
+
+
+def apply_sim2sim_overrides(cfg: Sim2SimConfig, overrides, registry: Registry | None = None
+                            ) -> Sim2SimConfig:
+    """``--set`` of the suite: ``env.*`` / ``task.*`` change every configuration's env and
+    task (checked against each part's task), any other key is a Sim2SimConfig field."""
+    registry = registry or get_registry()
+    cfg = apply_run_overrides(cfg, overrides, EnvConfig(), None)
+    tasks = {"traverse": cfg.traverse_task, "ducking": cfg.ducking_task}
+    for part in cfg.parts:
+        check_section(registry.get("task", tasks[part]).default_config(), cfg.task_overrides,
+                      "task")
+    return cfg
 
 
 PolicyFactory = Callable[[SparsetravEnv], object]
@@ -152,8 +171,9 @@ def build_env(registry: Registry, task: str, cfg: Sim2SimConfig, index: int, **c
     spec, task_cfg = _task_config(registry, task, lidar=cfg.lidar,
                                   terrain_variants=cfg.terrain_variants,
                                   **(p.task_changes() if cfg.lidar else {}), **changes)
-    env = SparsetravEnv(spec.factory(task_cfg), p.env_config(cfg.trials, index),
-                        registry=registry)
+    task_cfg = apply_overrides(task_cfg, cfg.task_overrides, prefix="task.")
+    env_cfg = apply_overrides(p.env_config(cfg.trials, index), cfg.env_overrides, prefix="env.")
+    env = SparsetravEnv(spec.factory(task_cfg), env_cfg, registry=registry)
     p.apply_to(env)
     return env
 

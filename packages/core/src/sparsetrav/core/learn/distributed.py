@@ -4,7 +4,7 @@ Launched with torchrun, which sets ``WORLD_SIZE``, ``RANK`` and ``LOCAL_RANK``
 for every process (one per GPU)::
 
     torchrun --nproc_per_node=4 --no-python sparsetrav train brachiate --num-envs 4096 \\
-        --set env_overrides=[sim.backend=warp,sim.device=cuda:0]
+        --set env.sim.backend=warp --set env.sim.device=cuda:0
 
 Each rank simulates its own ``num_envs`` envs on ``cuda:LOCAL_RANK`` (the
 ``sim.device`` given names the device type; the index is the rank's) with seed
