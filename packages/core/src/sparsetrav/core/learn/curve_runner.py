@@ -92,10 +92,11 @@ class CurveLogger(Logger):
         with contextlib.redirect_stdout(io.StringIO()):  # keep TensorBoard, drop the dump
             super().log(it=it, start_it=start_it, total_it=total_it, collect_time=collect_time,
                         learn_time=learn_time, **kwargs)
-        self.bar.update(1)
+        # Postfix first: the line or frame the update draws shows this iteration's numbers.
         self.bar.set_postfix(reward=f"{row['mean_reward']:.2f}",
                              level=f"{row['curriculum_level']:.2f}",
-                             sps=f"{row['env_steps_per_s']:.0f}")
+                             sps=f"{row['env_steps_per_s']:.0f}", refresh=False)
+        self.bar.update(1)
         write_curve(self.curve_path, self.rows)
         write_curve(self.terms_path, self.term_rows, fields=None)
 

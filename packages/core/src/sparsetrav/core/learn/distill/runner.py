@@ -178,9 +178,10 @@ class DistillRun:
         row.update({k: float(v) for k, v in losses.items()})
         self.rows.append(row)
         write_curve(self.run_dir / "curve.csv", self.rows, fields=None)
-        self.bar.update(1)
+        # Postfix first: the line or frame the update draws shows this iteration's numbers.
         self.bar.set_postfix(stage=stage, bc=f"{row.get('bc', float('nan')):.3g}",
-                             reward=f"{reward:.2f}")
+                             reward=f"{reward:.2f}", refresh=False)
+        self.bar.update(1)
 
     def save(self, alg, stage: str) -> pathlib.Path:
         state = alg.save()
