@@ -73,12 +73,6 @@ class ActuatorOffsets(ActuatorLimitModel):
     def reset(self, env_ids: EnvIds = None) -> None:
         """Stateless: the errors are parameters, redrawn by the reset event."""
 
-    def measured_position(self, q: torch.Tensor, out: torch.Tensor | None = None) -> torch.Tensor:
-        """What the encoder reports, ``q + δ`` ``(N, J)`` rad (``q`` itself when disabled)."""
-        if not self.enabled:
-            return q
-        return torch.add(q, self.zero_offset, out=out)
-
     def apply_torque_error(self, tau: torch.Tensor) -> torch.Tensor:
         """``s τ + b`` in place on ``tau`` ``(N, J)`` N·m (unchanged when disabled)."""
         if not self.enabled:

@@ -63,9 +63,6 @@ class SceneBuilder:
         """Names of all named geoms in the spec, in insertion order."""
         return tuple(g.name for g in self.spec.geoms if g.name)
 
-    def has_geom(self, name: str) -> bool:
-        return name in self._names["geom"]
-
     def compile(self) -> mujoco.MjModel:
         """Compile the spec into an ``MjModel`` (raises mujoco's ValueError on bad specs)."""
         return self.spec.compile()

@@ -115,9 +115,6 @@ class CpuBackend(SimBackend):
         failed = (np.asarray(self._batch.status) != 0) | rose
         return torch.from_numpy(np.flatnonzero(failed))
 
-    def failure_message(self, env: int) -> str:
-        return self._batch.error(int(env))
-
     def step(self, nstep: int = 1, refresh: bool = True) -> None:
         if refresh:
             # Position/velocity outputs at the new state. Acceleration-stage outputs
@@ -190,10 +187,6 @@ class CpuBackend(SimBackend):
     def model_of_env(self, env: int) -> mujoco.MjModel:
         """A copy of env ``env``'s model with its per-env fields (rendering, debugging)."""
         return self._batch.get_model(int(env))
-
-    def data_of_env(self, env: int) -> mujoco.MjData:
-        """Env ``env``'s full MjData (rendering, debugging)."""
-        return self._batch.get_data(int(env))
 
     def ray(self, origins: torch.Tensor, directions: torch.Tensor,
             geomgroup: Sequence[int] | None = None, include_static: bool = True,

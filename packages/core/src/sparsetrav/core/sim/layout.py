@@ -105,18 +105,6 @@ class ModelLayout:
         adr = int(self.sensor_adr[i])
         return slice(adr, adr + int(self.sensor_dim[i]))
 
-    def geoms_with_prefix(self, prefix: str) -> np.ndarray:
-        return np.array([i for i, n in enumerate(self.geom_names) if n.startswith(prefix)],
-                        dtype=np.int64)
-
-    def geoms_in_group(self, group: int) -> np.ndarray:
-        return np.flatnonzero(self.geom_group == group)
-
-    def hinge_joints(self) -> np.ndarray:
-        """Ids of hinge and slide joints (the actuated ones on a floating-base robot)."""
-        return np.flatnonzero((self.jnt_type == mujoco.mjtJoint.mjJNT_HINGE)
-                              | (self.jnt_type == mujoco.mjtJoint.mjJNT_SLIDE))
-
     def floating_base_body(self) -> int:
         """The body of the first free joint (the robot's base), or -1 without one."""
         free = np.flatnonzero(self.jnt_type == mujoco.mjtJoint.mjJNT_FREE)
