@@ -18,3 +18,23 @@ def make_log(tmp_path):
                    registry=get_registry(), truth_hook=truth_hook)
         return path
     return make
+
+
+@pytest.fixture
+def indep_log(tmp_path):
+    """``make(hidden, seed, duration=LOG_S, lidar=False, **kw)``: a log of the independent
+    generator (``indepgen``: no finder code) in tmp_path."""
+    import sys
+    from pathlib import Path
+
+    here = str(Path(__file__).parent)
+    if here not in sys.path:
+        sys.path.insert(0, here)
+    from indepgen.cone_lidar import ConeLidar
+    from indepgen.generate import generate
+
+    def make(hidden=None, seed=0, duration=LOG_S, lidar=False, **kw):
+        path = tmp_path / f"indep_{seed}_{len(list(tmp_path.iterdir()))}"
+        return generate(path, hidden, seed=seed, duration_s=duration,
+                        lidar=ConeLidar() if lidar else None, **kw)
+    return make

@@ -16,7 +16,8 @@ from sparsetrav.core.sysid.library import load_library
 from sparsetrav.core.sysid.stand import build_stand_spec
 
 ACTUATION_NAMES = {"battery_sag", "thermal_derating", "torque_scale", "torque_bias",
-                   "motor_zero_offset", "joint_friction", "actuation_delay", "pd_gain_mismatch"}
+                   "motor_zero_offset", "joint_friction", "actuation_delay", "pd_gain_mismatch",
+                   "battery_recovery", "battery_floor", "battery_nominal"}
 
 
 def _pm01():

@@ -177,7 +177,11 @@ def read_log(path: str | pathlib.Path, topic_map: Any = None,
                              "its first chunk was flushed)")
     canonical_of = tmap.canonical_of()
     present = sorted({topic for topic, *_ in raw})
-    for canonical in REQUIRED_TOPICS:
+    # A lidar-only log (a sensor test without the robot's joints) is read too: only the
+    # lidar channel can replay it. A log with one of the joint topics must have both.
+    lidar_only = (tmap.actual(LIDAR_POINTS) in present
+                  and not any(tmap.actual(c) in present for c in REQUIRED_TOPICS))
+    for canonical in () if lidar_only else REQUIRED_TOPICS:
         if tmap.actual(canonical) not in present:
             raise LogFormatError(
                 f"log {path}: topic {tmap.actual(canonical)!r} (canonical {canonical}, "
@@ -196,6 +200,9 @@ def read_log(path: str | pathlib.Path, topic_map: Any = None,
         stamp = log_ns if msgtype == "std_msgs/msg/String" else _stamp(msg, log_ns)
         decoded[canonical].append((stamp, msg))
 
+    if lidar_only:
+        return _finish(_lidar_only_log(path, truncated, decoded, expected_joints), decoded,
+                       path)
     states = decoded[JOINT_STATES]
     first = [tmap.joint(n) for n in states[0][1].name]
     names = tuple(expected_joints) if expected_joints is not None else tuple(first)
@@ -217,6 +224,25 @@ def read_log(path: str | pathlib.Path, topic_map: Any = None,
     if np.isnan(log.q).any():
         raise LogFormatError(f"log {path}: {JOINT_STATES} has messages without positions; "
                              "position is required in every joint state")
+    return _finish(log, decoded, path)
+
+
+def _lidar_only_log(path, truncated, decoded, expected_joints) -> RobotLog:
+    """A :class:`RobotLog` without joint states (empty joint arrays, t0 = first frame)."""
+    names = tuple(expected_joints or ())
+    j = len(names)
+    stamps = [s for s, _ in decoded[LIDAR_POINTS]]
+    return RobotLog(path=path, truncated=truncated, joint_names=names, t0_ns=int(min(stamps)),
+                    t=np.zeros(0), q=np.zeros((0, j)), qd=np.zeros((0, j)),
+                    effort=np.zeros((0, j)), cmd_t=np.zeros(0), cmd_q=np.zeros((0, j)),
+                    counts={k: len(v) for k, v in decoded.items()})
+
+
+def _finish(log: RobotLog, decoded: dict, path: pathlib.Path) -> RobotLog:
+    """The other topics (battery, IMU, lidar, pose, config, scene) into ``log``."""
+    t0 = log.t0_ns
+    sec = lambda s: (np.asarray(s, dtype=np.int64) - t0) * 1e-9  # noqa: E731
+
 
     def sorted_msgs(topic: str) -> list[tuple[int, Any]]:
         return sorted(decoded.get(topic, []), key=lambda x: x[0])

@@ -37,6 +37,18 @@ def _battery(cfg, v):
     return replace_in(cfg, "battery", k_sag_scale=float(v["k_sag_scale"]))
 
 
+def _recovery(cfg, v):
+    return replace_in(cfg, "battery", t_rec=cfg.battery.t_rec * float(v["t_rec_scale"]))
+
+
+def _floor(cfg, v):
+    return replace_in(cfg, "battery", v_min=cfg.battery.v_min + float(v["v_min_shift"]))
+
+
+def _nominal(cfg, v):
+    return replace_in(cfg, "battery", v_nom=cfg.battery.v_nom + float(v["v_nom_shift"]))
+
+
 def _thermal(cfg, v):
     return replace_in(cfg, "thermal", derating=float(v["derating"]))
 
@@ -51,6 +63,22 @@ def _friction(model, v, dof_ids) -> None:
 ACTUATION_EFFECTS: tuple[Effect, ...] = (
     Effect("battery_sag", "battery", "battery sag stronger or weaker than modelled (k_sag scale)",
            (EffectParam("k_sag_scale", 1.0, 0.1, 4.0, resolution=0.05),), apply_actuation=_battery),
+    # The paper's other three battery constants. Shifts and a scale of the log's own
+    # baseline values, so the neutral is the baseline whatever the log declares.
+    Effect("battery_recovery", "battery",
+           "voltage recovers faster or slower than modelled (T_rec scale)",
+           (EffectParam("t_rec_scale", 1.0, 0.3, 5.0, resolution=0.1, fd_step=0.02),),
+           apply_actuation=_recovery),
+    # Whole volts, searched exhaustively: the residual is flat in V_min wherever the
+    # sag target never reaches the floor (the baseline's 30 V on most logs), so a
+    # finite-difference step from the neutral sees nothing.
+    Effect("battery_floor", "battery", "the sag stops at another floor voltage (V_min shift)",
+           (EffectParam("v_min_shift", 0, -15, 15, "V", integer=True, resolution=1),),
+           apply_actuation=_floor),
+    Effect("battery_nominal", "battery",
+           "the unloaded voltage differs from V_nom (state of charge; V_nom shift)",
+           (EffectParam("v_nom_shift", 0.0, -6.0, 6.0, "V", resolution=0.2, fd_step=0.05),),
+           apply_actuation=_nominal),
     Effect("thermal_derating", "actuator",
            "hot windings deliver less torque: tau x (1 - k I) on the thermal joints",
            (EffectParam("derating", 0.0, 0.0, 0.6, resolution=0.02),), apply_actuation=_thermal),

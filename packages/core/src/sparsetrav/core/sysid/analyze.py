@@ -5,11 +5,13 @@ The baseline comes from the log itself: ``/sparsetrav/config`` names the robot
 (``actuation``, the ActuationConfig as YAML); missing keys fall back to the
 robot plugin's defaults. Channels that the log cannot feed are skipped with a
 note (no effort → no actuator channel, no battery topic → no battery channel,
-no fixed-base scene → no dynamics channel, see :mod:`.dynamics`).
+no fixed-base scene → no dynamics channel, see :mod:`.dynamics`); a log with
+lidar frames and no joint topics feeds the lidar channel alone.
 """
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -43,6 +45,12 @@ class Analysis:
 
 def _check(log: RobotLog, base: ActuationConfig) -> None:
     """Units and rates: raise naming the quantity, what it looks like and what is expected."""
+    if log.t.size == 0:  # a lidar-only log: its frames must span the folds
+        span = float(log.lidar_t[-1] - log.lidar_t[0]) if log.lidar_t.size else 0.0
+        if span < MIN_DURATION_S:
+            raise LogFormatError(f"log {log.path}: {span:.1f} s of lidar frames and no joint "
+                                 f"states; at least {MIN_DURATION_S:.0f} s are needed")
+        return
     if log.duration < MIN_DURATION_S:
         raise LogFormatError(f"log {log.path}: {log.duration:.1f} s of joint states; at least "
                              f"{MIN_DURATION_S:.0f} s are needed (4 held-out time blocks)")
@@ -91,6 +99,24 @@ def analyze_log(path, topic_map=None, registry=None, seed: int = 0,
     log = read_log(path, topic_map, expected_joints=robot.joint_names)
     _check(log, base)
     library = load_library(registry)
+    channels, notes = build_channels(log, robot, base, joints, library, scene_xml)
+    result = find_effects(channels, library, seed=seed)
+    return Analysis(log=log, baseline=base, channels=channels, result=result,
+                    summary=summarize(result, log), notes=notes,
+                    extension=ModelExtension(tuple((a.effect, a.values)
+                                                   for a in result.accepted)))
+
+
+def build_channels(log: RobotLog, robot, base: ActuationConfig, joints, library: dict,
+                   scene_xml: str | None = None) -> tuple[dict[str, Channel], list[str]]:
+    """The replay channels ``log`` can feed, and a note for each one it cannot.
+
+    The replays take the logged commands as the drives' targets: ``/joint_commands``
+    holds the PD targets, already through the robot's target filter, so the filter is
+    not applied again (it clipped a null log's logged targets on J18 in 365 samples).
+    """
+    base = dataclasses.replace(base, target_filter=dataclasses.replace(base.target_filter,
+                                                                       enabled=False))
     channels: dict[str, Channel] = {}
     notes = []
     if log.has_effort:
@@ -101,7 +127,8 @@ def analyze_log(path, topic_map=None, registry=None, seed: int = 0,
         channels["battery"] = BatteryChannel(log, base, joints, library)
     else:
         notes.append("battery channel skipped: needs /battery voltage and joint effort")
-    model, note = dynamics_model(log, robot, scene_xml)
+    model, note = (dynamics_model(log, robot, scene_xml) if log.t.size else
+                   (None, "dynamics channel skipped: the log has no joint states"))
     if model is not None:
         try:
             channels["dynamics"] = DynamicsChannel(log, base, joints, library, model)
@@ -124,11 +151,7 @@ def analyze_log(path, topic_map=None, registry=None, seed: int = 0,
             notes.append(note)
         else:
             channels[chan] = channel
-    result = find_effects(channels, library, seed=seed)
-    return Analysis(log=log, baseline=base, channels=channels, result=result,
-                    summary=summarize(result, log), notes=notes,
-                    extension=ModelExtension(tuple((a.effect, a.values)
-                                                   for a in result.accepted)))
+    return channels, notes
 
 
 def summarize(result: FinderResult, log: RobotLog) -> dict:

@@ -27,7 +27,7 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 import torch
 
-from sparsetrav.core.actuation import ActuationConfig, ActuationPipeline, BatterySagModel
+from sparsetrav.core.actuation import ActuationConfig, ActuationPipeline
 from sparsetrav.core.actuation.thermal import ThermalModel
 from sparsetrav.core.logs import RobotLog
 from sparsetrav.core.sysid.effect import Effect
@@ -192,17 +192,29 @@ class BatteryChannel(_ActuationChannel):
         return self._v
 
     def residuals(self, candidates: Sequence[Values]) -> np.ndarray:
-        out = np.zeros((len(candidates), self.log.t.size))
-        for key, idx, configs in self._grouped(candidates):
-            n = len(idx)
-            model = BatterySagModel(key.battery, num_envs=n, joints=self.joints, dt=key.dt)
-            model.set_parameter("k_sag_scale",
-                                torch.tensor([c.battery.k_sag_scale for c in configs]))
-            model.voltage.fill_(float(self._v[0]))  # a log starts mid-run: from its first reading
-            pred = np.zeros((n, self.log.t.size))
-            for k in range(self.log.t.size):
-                pred[:, k] = model.voltage.numpy()
-                for i in range(key.substeps):
-                    model.step(self._load[k, i].expand(n))
-            out[idx] = pred - self._v[None]
+        """Voltage residuals; every battery constant may differ per candidate.
+
+        ``BatterySagModel.step`` is ``V <- V + (dt / T_rec) (clip(V_nom - k S, V_min,
+        V_nom) - V)``: the clipped target depends on the load alone, so V is a
+        first-order linear filter of it, evaluated here for all candidates at once
+        (``lfilter``; equal to stepping the class to rounding, tested).
+        """
+        from scipy.signal import lfilter
+
+        t, n = self.log.t.size, self.base.substeps
+        load = self._load.numpy().reshape(-1)  # (T * substeps,) in step order
+        out = np.zeros((len(candidates), t))
+        for b, values in enumerate(candidates):
+            cfg = self._config(values)
+            p = cfg.battery
+            if not p.enabled:
+                out[b] = self._v[0] - self._v
+                continue
+            target = np.clip(p.v_nom - p.k_sag * p.k_sag_scale * load, p.v_min, p.v_nom)
+            alpha = cfg.dt / p.t_rec
+            # y_i = (1 - a) y_{i-1} + a x_i with y_{-1} = V_0 (a log starts mid-run: from
+            # its first reading); y_i is the voltage after step i.
+            y, _ = lfilter([alpha], [1.0, alpha - 1.0], target, zi=[(1.0 - alpha) * self._v[0]])
+            volts = np.concatenate([[self._v[0]], y[:-1]])
+            out[b] = volts[::n][:t] - self._v
         return out

@@ -87,9 +87,13 @@ def _noise_floor(x: np.ndarray) -> float:
     return max(floor, 1e-9)
 
 
-def scan_for(shape: tuple[int, int]) -> E1RScanConfig:
-    """The scan whose grid the logged frames have: the decimated 36 x 48 or native 144 x 192."""
-    for scan in (E1RScanConfig(), E1RScanConfig(decimation=1)):
+def scan_for(shape: tuple[int, int], declared: E1RScanConfig | None = None) -> E1RScanConfig:
+    """The declared scan (its range gate, rate, spacing) on the grid the logged frames have:
+    its own, or the decimated 36 x 48 or native 144 x 192 when the frames are those."""
+    declared = declared or E1RScanConfig()
+    tries = [declared, *(dataclasses.replace(declared, decimation=d, keep_top_elevations=None)
+                         for d in (4, 1))]
+    for scan in tries:
         if ray_directions(scan).shape[:2] == tuple(shape):
             return scan
     raise LogFormatError(f"/lidar/points frames are {shape[0]} x {shape[1]}; the E1R's "
@@ -116,7 +120,9 @@ class LidarChannel(Channel):
         if frames.ndim != 4 or len(frames) < 8:
             raise LogFormatError(f"log {log.path}: {len(frames)} /lidar/points frames; the "
                                  "lidar channel needs at least 8 (10 Hz expected)")
-        scan = scan_for(frames.shape[1:3])
+        # The declared scan's gate is kept (a log of the sensor's own window, [0.1, 30] m,
+        # was replayed through the training gate [0.3, 1.5] m before).
+        scan = scan_for(frames.shape[1:3], base.scan)
         self.base = replay_config(dataclasses.replace(base, scan=scan))
         self.gate = scan.range_gate
         ranges = np.linalg.norm(frames, axis=-1)
@@ -212,7 +218,12 @@ class LidarChannel(Channel):
                                            m.valid * (1 - m.valid) * edge,
                                            m.mixed * (1 - m.mixed) * edge], dim=1))
         n = self._counts[:, [0, 0, 1, 1]]
-        return np.maximum(torch.sqrt((var / n ** 2).mean(dim=0)).numpy(), 1e-9)
+        spread = torch.sqrt((var / n ** 2).mean(dim=0)).numpy()
+        # At least one pixel's share of a frame: a baseline without that artifact (p = 0
+        # on every pixel) has no spread, and its floor (cap) collapsed to 1e-9, so that
+        # a handful of measured dropouts read as 10^6 floors.
+        pixel = torch.sqrt((1.0 / n ** 2).mean(dim=0)).numpy()
+        return np.maximum(spread, pixel)
 
     def _windowed(self, x: np.ndarray) -> np.ndarray:
         w = self._freeze_windows.astype(int)

@@ -10,7 +10,7 @@ import numpy as np
 
 LIDAR_SEARCHABLE = ("lidar_range_bias", "lidar_range_noise", "lidar_edge_dropout",
                     "lidar_latency", "lidar_mount_miscalibration", "lidar_spurious_returns",
-                    "lidar_edge_bleed")
+                    "lidar_edge_bleed", "lidar_beam_divergence")
 
 
 def draw_lidar_effect(name: str, rng: np.random.Generator) -> dict[str, float]:
@@ -31,4 +31,6 @@ def draw_lidar_effect(name: str, rng: np.random.Generator) -> dict[str, float]:
         return {"rate": rng.uniform(0.02, 0.05)}
     if name == "lidar_edge_bleed":
         return {"mix_prob": rng.uniform(0.25, 0.5), "cone_scale": 1.0}
+    if name == "lidar_beam_divergence":
+        return {"cone_scale": rng.uniform(1.5, 2.5)}
     raise KeyError(f"no draw for effect {name!r}; drawable: {LIDAR_SEARCHABLE}")

@@ -45,6 +45,12 @@ def _sigma(cfg, v):
     return _noise(cfg, range_sigma=math.hypot(cfg.noise.range_sigma, float(v["sigma"])))
 
 
+def _divergence(cfg, v):
+    if v["cone_scale"] == 1.0:
+        return cfg
+    return _noise(cfg, cone_angle=cfg.noise.cone_angle * float(v["cone_scale"]))
+
+
 def _bleed(cfg, v):
     if v["mix_prob"] == 0.0 and v["cone_scale"] == 1.0:
         return cfg
@@ -127,6 +133,10 @@ LIDAR_EFFECTS: tuple[Effect, ...] = (
            "mixed pixels at depth edges: more mixing, wider beam cone",
            (_prob("mix_prob", 0.6), EffectParam("cone_scale", 1.0, 1.0, 4.0, resolution=0.2,
                                                 fd_step=0.1)), apply_lidar=_bleed, extra=_EXTRA),
+    # The beam cone alone (the sensor's optics): wider or narrower than the declared one.
+    Effect("lidar_beam_divergence", CHANNEL, "the beam cone is wider or narrower than modelled",
+           (EffectParam("cone_scale", 1.0, 0.5, 4.0, resolution=0.1, fd_step=0.05),),
+           apply_lidar=_divergence, extra=_EXTRA),
     Effect("lidar_edge_dropout", CHANNEL, "edge pixels dropped to no return more often",
            (_prob("drop_prob", 0.7),), apply_lidar=_dropout, extra=_EXTRA),
     Effect("lidar_spurious_returns", CHANNEL, "plausible but wrong returns (range ~ U(gate))",

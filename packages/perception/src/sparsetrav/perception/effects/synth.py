@@ -33,7 +33,6 @@ from sparsetrav.core.config.schema import to_data
 from sparsetrav.core.sysid.library import load_library
 from sparsetrav.core.sysid.synth import SynthConfig, synthesize
 from sparsetrav.perception.effects.footprint import FootprintLidar
-from sparsetrav.perception.effects.library import CHANNEL
 from sparsetrav.perception.effects.replay import FrameCaster, gate, replay_config
 from sparsetrav.perception.lidar.raycast import LidarConfig
 from sparsetrav.perception.lidar.scan_pattern import ray_directions
@@ -158,7 +157,9 @@ def synthesize_with_lidar(out, effects: Mapping[str, Mapping[str, float]] | None
     unknown = sorted(set(effects) - set(library))
     if unknown:
         raise ValueError(f"unknown effect(s) {unknown}; the library has {sorted(library)}")
-    on_lidar = {n: v for n, v in effects.items() if library[n].channel == CHANNEL}
+    # Lidar effects are those with a lidar writer (no import of .library: it imports this
+    # module lazily for its "synthesize" hook).
+    on_lidar = {n: v for n, v in effects.items() if library[n].apply_lidar is not None}
     rest = {n: v for n, v in effects.items() if n not in on_lidar}
     extra = _LidarExtra(on_lidar, library, seed, lidar or LidarSynthConfig())
     return synthesize(out, rest, seed=seed, cfg=cfg, registry=registry, truth_hook=truth_hook,
