@@ -6,6 +6,7 @@ import pathlib
 
 import numpy as np
 import pytest
+
 from sparsetrav.core.actuation import BatterySagModel
 from sparsetrav.core.logs import RobotLog
 from sparsetrav.core.plugins import get_registry

@@ -14,9 +14,9 @@ import time
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1]))
 
-from indepgen.cases import CASES  # noqa: E402
-from indepgen.cone_lidar import ConeLidar  # noqa: E402
-from indepgen.generate import Hidden, generate  # noqa: E402
+from indepgen.cases import CASES
+from indepgen.cone_lidar import ConeLidar
+from indepgen.generate import Hidden, generate
 
 
 def run(out: pathlib.Path, name: str, seed: int) -> dict:
