@@ -54,6 +54,17 @@ term (weight, per second × dt or per event): definition
   and the session-4 run dropped off in 81 % of its episodes (terms at 2.6 M
   steps); a hook held must be worth more than a hook thrown.
 
+Free lunch (``hand_progress="trailing"``, our addition; the default "each"
+is the above). Each hook earns its own approach, so the leading hook's swing
+to the goal bar pays half of the hand progress whether or not the trailing
+one ever follows: measured on the committed model_4350 (level 0, 32 envs, 500
+steps, mean actions) it swings on the left hook (right progress 0.23 per step,
+left 0.02; the success is a straddle) and its failed episodes (26 of 40,
+mostly stagnation) collect 129 of gross progress each against 143 in its
+successes. "trailing" pays only the approach of the hook farther from the goal
+bar: nothing until the first hook is across and the second lets go, and the
+base then ends under the goal bar rather than between two bars.
+
 Goal tracking is dense and always on (no time gate); progress counts from
 the reset distance (:mod:`~sparsetrav.tasks.brachiation.progress`).
 Stagnation: no point (base or either hand) has gained a progress step for
@@ -79,6 +90,8 @@ from sparsetrav.tasks.brachiation.geometry import closest_on_bars
 from sparsetrav.tasks.brachiation.progress import ClosestApproach
 from sparsetrav.tasks.brachiation.terrain.ladder import BRACHIATION_LADDER, LadderConfig
 
+HAND_PROGRESS = ("each", "trailing")
+
 
 @dataclass(frozen=True)
 class BrachiateConfig(LadderTaskConfig):
@@ -91,6 +104,13 @@ class BrachiateConfig(LadderTaskConfig):
     goal_curriculum: bool = True
     """Goal bars farther along the ladder as the curriculum level rises (False: any bar)."""
     stagnation_s: float = 3.0
+    progress_both_hooks: bool = False
+    """Progress pays only while both hooks are at a bar (False: while either is), so the
+    approach of a swing counts once it ends on a bar (module docstring, "Free lunch")."""
+    hand_progress: str = "each"
+    """"each": progress_hand_l and progress_hand_r pay each hook's approach to the goal
+    bar; "trailing": one term, progress_hand_trailing, pays the approach of the hook
+    farther from it (module docstring, "Free lunch")."""
     """Episode ends if no progress step is gained for this long away from the goal [s]."""
     goal_tracking: float = 10.0
     progress: float = 5.0
@@ -100,6 +120,9 @@ class BrachiateConfig(LadderTaskConfig):
 
     def __post_init__(self) -> None:
         super().__post_init__()
+        if self.hand_progress not in HAND_PROGRESS:
+            raise ValueError(f"BrachiateConfig.hand_progress={self.hand_progress!r}: choose one "
+                             f"of {HAND_PROGRESS}")
         for f in ("goal_radius", "goal_tracking_scale", "stagnation_s"):
             if not getattr(self, f) > 0:
                 raise ValueError(f"BrachiateConfig.{f}={getattr(self, f)!r}: must be > 0")
@@ -140,9 +163,13 @@ class Brachiate(LadderTask):
     def tracked_distance(self, env) -> torch.Tensor:
         """(N, 3): the base's planar goal distance and each hook's distance to a seat on
         the goal bar [m] (module docstring, "hand progress"; planar distance to the goal
-        for a goal that is not a bar)."""
+        for a goal that is not a bar): left, right; with ``hand_progress="trailing"``
+        the trailing (farther) hook, then the leading one (tracked for stagnation only)."""
         base = self.goal.distance_xy(env.base_pos)
-        return torch.cat([base[:, None], self.hook_to_goal_bar(env)], dim=1)
+        hooks = self.hook_to_goal_bar(env)
+        if self.config.hand_progress == "trailing":
+            hooks = torch.stack([hooks.max(dim=1).values, hooks.min(dim=1).values], dim=1)
+        return torch.cat([base[:, None], hooks], dim=1)
 
     def hook_to_goal_bar(self, env) -> torch.Tensor:
         """(N, 2) distance of each hook's cup line to the goal bar's axis beyond the cup
@@ -174,8 +201,9 @@ class Brachiate(LadderTask):
         # Progress pays only while a hook holds a bar: approach gained in free fall is
         # collected only once the robot is hooked again (the first 30-min PPO run learned
         # to fling its hands at the goal and drop off, 2026-12-13).
-        self.progress.update(self.tracked_distance(env),
-                             active=self.contacts.hand_at_bar.any(dim=1))
+        at_bar = self.contacts.hand_at_bar
+        holding = at_bar.all(dim=1) if self.config.progress_both_hooks else at_bar.any(dim=1)
+        self.progress.update(self.tracked_distance(env), active=holding)
         idle_s = self.progress.steps_since.double() * env.dt
         # Once reached, the goal cannot be approached further: hanging on near it after
         # that is no stagnation (it ended the episode as a failure, erasing the success).
@@ -204,11 +232,13 @@ class Brachiate(LadderTask):
 
     def reward_terms(self) -> list[RewardTerm]:
         c = self.config
+        # Trailing: the hook column 1 is the trailing hook; the leading one pays nothing.
+        hands = ({"progress_hand_trailing": self.progress_hand_l} if c.hand_progress == "trailing"
+                 else {"progress_hand_l": self.progress_hand_l,
+                       "progress_hand_r": self.progress_hand_r})
         return [
             RewardTerm("goal_tracking", self.goal_tracking, c.goal_tracking),
-            *progress_terms(c.progress, progress_base=self.progress_base,
-                            progress_hand_l=self.progress_hand_l,
-                            progress_hand_r=self.progress_hand_r),
+            *progress_terms(c.progress, progress_base=self.progress_base, **hands),
             RewardTerm("stagnation", self.stagnation, c.stagnation, dt_scaled=False),
             RewardTerm("fall", self.fall, c.fall, dt_scaled=False),
         ]

@@ -58,6 +58,14 @@ the block pays nothing for leaving the bar. Gating them on the trigger alone
 standing under the bar with its hooks still on it; the 5 M-step run settled
 there (feet down, upright, at standing height, hooks on: 0 % stable landings). Failures:
 ``out_of_bounds``; ``fell`` (base below ``fall_height``).
+
+Free lunch (``landing_hooks_free``, our addition, off by default). "Released"
+latches on one step with no hook at a bar, so a robot that lets go and hooks
+the low bar again, standing under it, is paid as landed: measured on the
+committed model_2750 (level 0, 32 envs, 400 steps, mean actions), 49 % of its
+landing_contact + root_height reward is paid while a hook carries load (> 1 N
+down on a bar). With the switch on, those two terms pay only while no hook
+does.
 """
 
 from __future__ import annotations
@@ -71,7 +79,7 @@ from sparsetrav.core.env import BalanceAssistConfig, RewardTerm
 from sparsetrav.core.env.proprio import quat_rotate
 from sparsetrav.core.env.streak import extend_streak
 from sparsetrav.tasks.brachiation.base import LadderTask, LadderTaskConfig
-from sparsetrav.tasks.brachiation.geometry import uprightness, yaw
+from sparsetrav.tasks.brachiation.geometry import CONTACT_THRESHOLD_N, uprightness, yaw
 
 
 @dataclass(frozen=True)
@@ -103,6 +111,9 @@ class JumpDownConfig(LadderTaskConfig):
     release_turn: float = 2.0
     release_clearance_m: float = 0.15
     """Hook-to-bar clearance [m] at which the release_clearance term saturates."""
+    landing_hooks_free: bool = False
+    """landing_contact and root_height pay only while no hook carries load (> 1 N down on
+    a bar; module docstring, "Free lunch"). False: paid after the release as before."""
     success_hold_s: float = 0.0
     """0: success = landed upright at the episode's end. > 0: landed upright after the
     trigger this long in a row at some step (the suite's Down at ``DOWN_HOLD_S``), which
@@ -182,13 +193,20 @@ class JumpDown(LadderTask):
     def foot_z(self, env) -> torch.Tensor:
         return env.backend.xpos[:, env.ids.foot_bodies, 2]
 
+    def landing_paid(self) -> torch.Tensor:
+        """(N,) bool: the landing terms pay (released; with ``landing_hooks_free`` also no
+        hook carrying load)."""
+        if not self.config.landing_hooks_free:
+            return self.released
+        return self.released & ~(self.contacts.hand_load > CONTACT_THRESHOLD_N).any(dim=1)
+
     def landing_contact_reward(self, env) -> torch.Tensor:
         low = self.foot_z(env) < (self.bar_z - self.config.landing_below_bar)[:, None]
-        return (self.contacts.foot_contact & low).sum(dim=1).double() * self.released
+        return (self.contacts.foot_contact & low).sum(dim=1).double() * self.landing_paid()
 
     def root_height_reward(self, env) -> torch.Tensor:
         err = (env.base_pos[:, 2] - self.stand_height) / self.config.root_height_sigma
-        return torch.exp(-err**2) * self.released
+        return torch.exp(-err**2) * self.landing_paid()
 
     def descent_braking_reward(self, env) -> torch.Tensor:
         speed = torch.linalg.norm(env.body_lin_vel[:, env.ids.foot_bodies], dim=-1)

@@ -61,6 +61,16 @@ term (weight, per second × dt or per event): definition
   fall after 1.3 s (episode length plateau 65 steps). Ducking carries the same
   −200 in the paper.
 
+Free lunch (``progress_feet_free_s``, our addition, off by default). The start
+has the arms down and the nominal pose raises them, so zero action swings the
+hooks ~0.4 m toward the bar in the first 0.3 s: measured on the committed
+model_2975 (level 0, 32 envs, 200 steps), zero action collects 205 progress
+per episode against the teacher's 215, and 95 % of the teacher's task reward;
+the teacher stands on tiptoe with its hooks on the bar. With it > 0, progress
+pays only once both feet have been off the floor that long in a row (jumping
+or hanging), and what the hooks gain before lowers the reference unpaid. The
+streak matters: the arm swing itself lifts the feet for one step (20 ms).
+
 Failures: ``fell`` (base below ``fall_height``).
 """
 
@@ -119,6 +129,10 @@ class JumpUpConfig(LadderTaskConfig):
     hang_bonus: float = 5.0
     fall: float = -200.0
     """Per event, on the step the robot falls (our addition, see the module docstring)."""
+    progress_feet_free_s: float = 0.0
+    """> 0: progress pays only once both feet have been free this long in a row [s];
+    approach made before moves the closest-approach reference without pay (module
+    docstring, "Free lunch"). 0: the paper's progress from the reset distance."""
     post_clearance: float = 0.02
     """A randomized start overlapping a ladder post moves in y until the standing
     robot clears it by this much [m] (:mod:`~sparsetrav.tasks.brachiation.start_clearance`)."""
@@ -129,6 +143,9 @@ class JumpUpConfig(LadderTaskConfig):
                   "start_ramp_level"):
             if not getattr(self, f) > 0:
                 raise ValueError(f"JumpUpConfig.{f}={getattr(self, f)!r}: must be > 0")
+        if not self.progress_feet_free_s >= 0:
+            raise ValueError(f"JumpUpConfig.progress_feet_free_s={self.progress_feet_free_s!r}: "
+                             "must be >= 0 [s] (0 = off)")
         if not self.post_clearance >= 0:
             raise ValueError(f"JumpUpConfig.post_clearance={self.post_clearance!r}: must be "
                              ">= 0 [m]")
@@ -148,6 +165,7 @@ class JumpUp(LadderTask):
         self.hang_steps = torch.zeros(n, dtype=torch.long)
         self.stable_hang_steps = torch.zeros(n, dtype=torch.long)
         self.best_hang_steps = torch.zeros(n, dtype=torch.long)
+        self.feet_free_steps = torch.zeros(n, dtype=torch.long)
         self.weight = float(env.model.body_subtreemass[env.ids.base]) * GRAVITY
         self.start_probe = StandingStartProbe(env.backend.model_of_env(0), env.ids.base)
 
@@ -186,6 +204,7 @@ class JumpUp(LadderTask):
         self.hang_steps[env_ids] = 0
         self.stable_hang_steps[env_ids] = 0
         self.best_hang_steps[env_ids] = 0
+        self.feet_free_steps[env_ids] = 0
 
     def torso_distance(self, env) -> torch.Tensor:
         """(N,) d_torso [m]: where the bar would be if the torso hung from it, to the bars."""
@@ -201,7 +220,12 @@ class JumpUp(LadderTask):
 
     def bookkeep(self, env) -> None:
         c = self.contacts
-        self.progress.update(self.tracked_distance(env))
+        events = self.progress.update(self.tracked_distance(env))
+        self.feet_free_steps = extend_streak(self.feet_free_steps, ~c.foot_contact.any(dim=1))
+        if self.config.progress_feet_free_s > 0:
+            # The reference moves on regardless: approach made on the floor is never paid.
+            self.progress.events = events * self.held_for_s(
+                self.feet_free_steps, env, self.config.progress_feet_free_s)[:, None]
         self.grasp_steps = extend_streak(self.grasp_steps, c.hand_at_bar.all(dim=1))
         still = torch.linalg.norm(env.backend.qvel[:, :3], dim=1) < self.config.still_speed
         self.hang_steps = extend_streak(self.hang_steps, c.hanging)
@@ -209,7 +233,11 @@ class JumpUp(LadderTask):
         self.best_hang_steps = torch.maximum(self.best_hang_steps, self.hang_steps)
 
     def held_for(self, steps: torch.Tensor, env) -> torch.Tensor:
-        return steps.double() * env.dt >= self.config.hold_s
+        return self.held_for_s(steps, env, self.config.hold_s)
+
+    @staticmethod
+    def held_for_s(steps: torch.Tensor, env, seconds: float) -> torch.Tensor:
+        return steps.double() * env.dt >= seconds
 
     # -- rewards ----------------------------------------------------------------------
     def hand_tracking(self, env) -> torch.Tensor:
