@@ -63,7 +63,10 @@ left 0.02; the success is a straddle) and its failed episodes (26 of 40,
 mostly stagnation) collect 129 of gross progress each against 143 in its
 successes. "trailing" pays only the approach of the hook farther from the goal
 bar: nothing until the first hook is across and the second lets go, and the
-base then ends under the goal bar rather than between two bars.
+base then ends under the goal bar rather than between two bars. The base's
+approach is paid during a one-handed swing too; ``progress_both_hooks`` pays
+progress only while both hooks are at a bar. Both on, same rollout: failed
+episodes collect 51 (hand 3, base 48), successes 69 (hand 5, base 65).
 
 Goal tracking is dense and always on (no time gate); progress counts from
 the reset distance (:mod:`~sparsetrav.tasks.brachiation.progress`).
