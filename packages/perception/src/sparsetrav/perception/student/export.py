@@ -11,15 +11,24 @@ and ``reset()``.
 from __future__ import annotations
 
 import copy
-from typing import TYPE_CHECKING
+from typing import Any, Protocol
 
 import torch
 import torch.nn as nn
 
 from sparsetrav.perception.encoders.grid import NUM_CHANNELS
 
-if TYPE_CHECKING:
-    from sparsetrav.perception.student.model import PerceptiveStudent
+
+class ExportableStudent(Protocol):
+    """What the wrappers copy from a student (``PerceptiveStudent`` has all of it)."""
+
+    obs_normalizer: nn.Module
+    fusion: nn.Module
+    rnn: Any  # rsl-rl's RNN module; its ``.rnn`` is the torch GRU
+    mlp: nn.Module
+    distribution: Any  # rsl-rl's output distribution, or None
+    obs_dim: int
+    grid_shape: tuple[int, ...]
 
 
 class _StudentStep(nn.Module):
@@ -27,7 +36,7 @@ class _StudentStep(nn.Module):
 
     is_recurrent = True  # no annotation: TorchScript cannot resolve postponed ones
 
-    def __init__(self, model: PerceptiveStudent) -> None:
+    def __init__(self, model: ExportableStudent) -> None:
         super().__init__()
         self.obs_normalizer = copy.deepcopy(model.obs_normalizer)
         self.fusion = copy.deepcopy(model.fusion)
@@ -52,7 +61,7 @@ class _StudentStep(nn.Module):
 class StudentOnnx(_StudentStep):
     """``(obs, lidar, h_in) -> (actions, h_out)``, with rsl-rl's export attributes."""
 
-    def __init__(self, model: PerceptiveStudent, verbose: bool = False) -> None:
+    def __init__(self, model: ExportableStudent, verbose: bool = False) -> None:
         super().__init__(model)
         self.verbose = verbose
 
@@ -77,7 +86,7 @@ class StudentOnnx(_StudentStep):
 class StudentJit(_StudentStep):
     """Stateful single-env policy for TorchScript: ``forward(obs, lidar) -> actions``."""
 
-    def __init__(self, model: PerceptiveStudent) -> None:
+    def __init__(self, model: ExportableStudent) -> None:
         super().__init__(model)
         self.register_buffer("hidden_state", torch.zeros(self.num_layers, 1, self.hidden_size))
 

@@ -53,6 +53,7 @@ from sparsetrav.perception.encoders.ame2 import Ame2Encoder
 from sparsetrav.perception.encoders.grid import NUM_CHANNELS, GridEncoder
 from sparsetrav.perception.encoders.specs import build_encoder
 from sparsetrav.perception.student.centerline import CenterlineDecoder
+from sparsetrav.perception.student.export import StudentJit, StudentOnnx
 
 
 class StateFusion(nn.Module):
@@ -220,12 +221,8 @@ class PerceptiveStudent(RNNModel):
     # --- export ---------------------------------------------------------------------------
     def as_jit(self) -> nn.Module:
         """TorchScript-ready copy holding the GRU state in a buffer (rsl-rl ``as_jit``)."""
-        from sparsetrav.perception.student.export import StudentJit
-
         return StudentJit(self)
 
     def as_onnx(self, verbose: bool = False) -> nn.Module:
         """ONNX-ready copy with inputs (obs, lidar, h_in) and outputs (actions, h_out)."""
-        from sparsetrav.perception.student.export import StudentOnnx
-
         return StudentOnnx(self, verbose)

@@ -18,15 +18,11 @@
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
-
 import mujoco
 
 from . import naming
+from .config import PM01ModelConfig
 from .facts import PM01Facts
-
-if TYPE_CHECKING:
-    from .builder import PM01ModelConfig
 
 COLLIDER_GROUP = 3
 VISUAL_GROUP = 1
