@@ -1,8 +1,9 @@
 """rsl-rl's OnPolicyRunner with a progress bar and a learning curve instead of console dumps.
 
 The curve (one row per iteration: steps, reward, episode length, curriculum
-level, success, throughput) is kept in memory and written to ``curve.csv`` in
-the run folder after every iteration, so a killed run keeps its curve.
+level, success, throughput) is kept in memory and appended to ``curve.csv`` in
+the run folder after every iteration (:mod:`~sparsetrav.core.learn.csv_log`), so
+a killed run keeps its curve.
 ``terms.csv`` beside it holds, per iteration, what explains the curve: each
 reward term's mean per-second episode value, each termination's share of the
 finished episodes, the policy's mean action std and the learning rate.
@@ -31,6 +32,7 @@ from tqdm import tqdm
 
 from sparsetrav.core.checkpoints import CheckpointError, load_checkpoint
 from sparsetrav.core.env.snapshot import restore_env, snapshot_env
+from sparsetrav.core.learn.csv_log import AppendedCsv
 from sparsetrav.core.progress import progress as progress_bar
 
 CURVE_FIELDS = ("iteration", "env_steps", "mean_reward", "mean_episode_length",
@@ -50,6 +52,8 @@ class CurveLogger(Logger):
         super().__init__(*args, **kwargs)
         self.curve_path, self.bar, self.rows = curve_path, bar, list(previous)
         self.terms_path = curve_path.with_name("terms.csv")
+        self.curve_csv = AppendedCsv(curve_path, CURVE_FIELDS)
+        self.terms_csv = AppendedCsv(self.terms_path)
         self.term_rows = [r for r in read_curve(self.terms_path)
                           if r["iteration"] <= (self.rows[-1]["iteration"] if self.rows else -1)]
 
@@ -97,8 +101,8 @@ class CurveLogger(Logger):
                              level=f"{row['curriculum_level']:.2f}",
                              sps=f"{row['env_steps_per_s']:.0f}", refresh=False)
         self.bar.update(1)
-        write_curve(self.curve_path, self.rows)
-        write_curve(self.terms_path, self.term_rows, fields=None)
+        self.curve_csv.sync(self.rows)
+        self.terms_csv.sync(self.term_rows)
 
 
 def write_curve(path: pathlib.Path, rows: list[dict],
@@ -115,12 +119,21 @@ def write_curve(path: pathlib.Path, rows: list[dict],
 
 
 def read_curve(path: pathlib.Path) -> list[dict]:
+    """The rows of a curve/terms CSV; a last line cut short (a kill during an append) is
+    dropped."""
     if not path.exists():
         return []
     with path.open() as fh:
-        return [{k: (int(v) if k in ("iteration", "env_steps") else
-                     float(v) if v != "" else float("nan"))
-                 for k, v in row.items()} for row in csv.DictReader(fh)]
+        raw = list(csv.DictReader(fh))
+    rows = []
+    for i, row in enumerate(raw):
+        try:
+            rows.append({k: (int(v) if k in ("iteration", "env_steps") else
+                             float(v) if v != "" else float("nan")) for k, v in row.items()})
+        except (TypeError, ValueError):
+            if i < len(raw) - 1:
+                raise ValueError(f"{path}: row {i + 1} does not parse ({row})") from None
+    return rows
 
 
 class CurveRunner(OnPolicyRunner):
