@@ -27,6 +27,13 @@ def quat_rotate(quat: torch.Tensor, vec: torch.Tensor) -> torch.Tensor:
     return vec + w * t + torch.cross(xyz, t, dim=-1)
 
 
+def quat_yaw(quat: torch.Tensor) -> torch.Tensor:
+    """(...,) heading [rad] of unit quaternions (..., 4) (w, x, y, z): the angle of the body
+    x axis about world z."""
+    w, x, y, z = quat.unbind(-1)
+    return torch.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+
+
 def projected_gravity(base_quat: torch.Tensor) -> torch.Tensor:
     down = torch.zeros(base_quat.shape[0], 3, dtype=base_quat.dtype)
     down[:, 2] = -1.0

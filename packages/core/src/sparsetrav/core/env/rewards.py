@@ -89,6 +89,12 @@ class RewardManager:
         self.episode_sums += self.step_terms
         return self.step_terms.sum(dim=1)
 
+    def at_stake(self) -> torch.Tensor:
+        """(N,) what the ``forfeit_on_failure`` terms have earned since each reset."""
+        if not self.forfeited.any():
+            return torch.zeros(self.episode_sums.shape[0], device=self.episode_sums.device)
+        return self.episode_sums[:, :len(self.terms)][:, self.forfeited].sum(dim=1)
+
     def pop_episode_logs(self, env_ids: torch.Tensor, episode_seconds: torch.Tensor) -> dict:
         """Mean per-second episode reward of each term over ``env_ids``; resets their sums."""
         logs = {}

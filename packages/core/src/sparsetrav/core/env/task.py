@@ -86,6 +86,11 @@ class Task(abc.ABC):
     def privileged(self, env) -> torch.Tensor:
         """(N, P) task-specific privileged state for teachers and critics."""
 
+    def critic_state(self, env) -> torch.Tensor | None:
+        """(N, C) episode state only the critic sees with ``env.critic_state`` (timers,
+        flags that decide what the episode still pays), or None."""
+        return None
+
     def aux_targets(self, env) -> torch.Tensor | None:
         """(N, A) targets of auxiliary heads (the centerline decoder), or None."""
         return None

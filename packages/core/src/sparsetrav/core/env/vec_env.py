@@ -56,6 +56,9 @@ class EnvConfig:
     curriculum: CurriculumConfig = dataclasses.field(default_factory=CurriculumConfig)
     rewards: BaseRewardConfig = dataclasses.field(default_factory=BaseRewardConfig)
     model_extension: str = ""  # a sysid fitted.yaml applied to actuation and model ("" = none)
+    # Emit the critic-only group "critic_state" (time left, progress at stake, the task's
+    # episode state); the actor and the student never read it.
+    critic_state: bool = False
 
     def __post_init__(self) -> None:
         if self.num_envs < 1:
@@ -296,6 +299,16 @@ class SparsetravEnv(VecEnv):
                               self.backend.qvel[:, 3:6], self.actions)
         return frame.float()
 
+    def _critic_state(self) -> torch.Tensor:
+        """(N, 2 + C): the fraction of the episode left, what the forfeited terms have
+        earned this episode (lost on a failure), then the task's :meth:`Task.critic_state`."""
+        left = 1.0 - self.episode_length_buf.double() / self.max_episode_length
+        parts = [left[:, None], self.rewards.at_stake()[:, None].double()]
+        extra = self.task.critic_state(self)
+        if extra is not None:
+            parts.append(extra.double())
+        return torch.cat(parts, dim=1).float()
+
     def _observations(self) -> TensorDict:
         self.history.push(self._proprio())
         p = self.pipeline
@@ -312,6 +325,8 @@ class SparsetravEnv(VecEnv):
         aux = self.task.aux_targets(self)
         if aux is not None:
             groups["aux"] = aux.float()
+        if self.env_cfg.critic_state:
+            groups["critic_state"] = self._critic_state()
         for name, sensor in self.sensors.items():
             groups[name] = sensor.frame.data
         return TensorDict(groups, batch_size=[self.num_envs])

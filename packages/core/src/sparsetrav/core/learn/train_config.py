@@ -46,6 +46,9 @@ class PolicyConfig:
     obs_normalization: bool = True
     # Teachers are privileged: no lidar; the student gets it at distillation.
     obs_groups: tuple[str, ...] = ("proprio", "command", "privileged")
+    # Groups only the critic reads, after obs_groups; "critic_state" (episode timers and
+    # flags) also makes the env emit it (env.critic_state). The actor is unchanged.
+    critic_extra_groups: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -69,8 +72,10 @@ class TrainConfig:
 
     def env_overrides_for_make_env(self) -> list[str]:
         """The ``task.``/``env.`` overrides ``make_env`` takes to build this run's env."""
+        critic_state = (["env.critic_state=true"]
+                        if "critic_state" in self.policy.critic_extra_groups else [])
         return ([f"task.{o}" for o in self.task_overrides]
-                + [f"env.{o}" for o in self.env_overrides])
+                + [f"env.{o}" for o in self.env_overrides] + critic_state)
 
     @classmethod
     def smoke(cls, obs_groups: tuple[str, ...] = ("proprio", "command", "privileged"),
@@ -91,7 +96,7 @@ class TrainConfig:
             "seed": self.seed,
             "logger": "tensorboard",
             "run_name": self.task,
-            "obs_groups": {"actor": groups, "critic": groups},
+            "obs_groups": {"actor": groups, "critic": groups + list(p.critic_extra_groups)},
             "actor": {"class_name": "MLPModel", "hidden_dims": list(p.actor_hidden),
                       "activation": p.activation, "obs_normalization": p.obs_normalization,
                       "distribution_cfg": {"class_name": "GaussianDistribution",

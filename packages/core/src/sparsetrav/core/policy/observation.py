@@ -15,16 +15,11 @@ from collections.abc import Sequence
 
 import torch
 
+from sparsetrav.core.env.proprio import quat_yaw
 from sparsetrav.core.policy.metadata import MetadataError
 
 COMMAND_FIELDS = ("goal_x", "goal_y", "trigger")
 """Command fields a deploy loop can fill (metadata ``observation.command`` names)."""
-
-
-def heading(quat: torch.Tensor) -> torch.Tensor:
-    """(N,) yaw [rad] of unit quaternions (N, 4) (w, x, y, z): angle of body x about world z."""
-    w, x, y, z = quat.unbind(-1)
-    return torch.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
 
 
 def check_command_layout(layout: Sequence[dict]) -> None:
@@ -46,7 +41,7 @@ def goal_command(layout: Sequence[dict], goal_xy: torch.Tensor, base_pos: torch.
         trigger: (N,) bool or 0/1, the jump-down trigger.
     """
     rel = goal_xy.double() - base_pos[:, :2].double()
-    yaw = heading(base_quat.double())
+    yaw = quat_yaw(base_quat.double())
     c, s = torch.cos(yaw), torch.sin(yaw)
     values = {"goal_x": c * rel[:, 0] + s * rel[:, 1], "goal_y": -s * rel[:, 0] + c * rel[:, 1],
               "trigger": trigger.double()}

@@ -213,6 +213,11 @@ class Brachiate(LadderTask):
         self.reached |= self.at_goal_hanging(env)
         self.stagnated = (idle_s > self.config.stagnation_s) & ~self.at_goal(env) & ~self.reached
 
+    def critic_state(self, env) -> torch.Tensor:
+        """(N, 2): the stagnation timer as a fraction of ``stagnation_s``, goal reached."""
+        idle = self.progress.steps_since.double() * env.dt / self.config.stagnation_s
+        return torch.stack([idle, self.reached.double()], dim=1)
+
     # -- rewards ----------------------------------------------------------------------
     def goal_tracking(self, env) -> torch.Tensor:
         d = self.goal.distance_xy(env.base_pos)

@@ -8,23 +8,12 @@ from __future__ import annotations
 
 import torch
 
-from sparsetrav.core.env.proprio import projected_gravity, quat_rotate_inverse
+from sparsetrav.core.env.base_rewards import CONTACT_THRESHOLD_N
+from sparsetrav.core.env.proprio import projected_gravity, quat_rotate, quat_rotate_inverse
+from sparsetrav.core.env.proprio import quat_yaw as yaw
 
-CONTACT_THRESHOLD_N = 1.0
-"""A body "is in contact" above this force (the paper's 1 N of the reward table)."""
-
-
-def quat_rotate(quat: torch.Tensor, vec: torch.Tensor) -> torch.Tensor:
-    """Rotate ``vec`` (..., 3) by unit quaternions ``quat`` (..., 4) (w, x, y, z)."""
-    w, xyz = quat[..., :1], quat[..., 1:]
-    t = 2.0 * torch.cross(xyz, vec, dim=-1)
-    return vec + w * t + torch.cross(xyz, t, dim=-1)
-
-
-def yaw(quat: torch.Tensor) -> torch.Tensor:
-    """(...,) heading [rad] of quaternions (..., 4): the angle of the body x axis about world z."""
-    w, x, y, z = quat.unbind(-1)
-    return torch.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+# Re-exported for the ladder tasks: the base block's contact threshold, core's heading.
+__all__ = ["CONTACT_THRESHOLD_N", "yaw"]
 
 
 def to_yaw_frame(vec: torch.Tensor, heading: torch.Tensor) -> torch.Tensor:

@@ -189,6 +189,11 @@ class JumpDown(LadderTask):
                                           self.goal.trigger & self.landed_upright(env))
         self.best_landed_steps = torch.maximum(self.best_landed_steps, self.landed_steps)
 
+    def critic_state(self, env) -> torch.Tensor:
+        """(N, 3): trigger on, released, how long it has stood landed upright [s]."""
+        return torch.stack([self.goal.trigger.double(), self.released.double(),
+                            self.landed_steps.double() * env.dt], dim=1)
+
     # -- rewards ----------------------------------------------------------------------
     def foot_z(self, env) -> torch.Tensor:
         return env.backend.xpos[:, env.ids.foot_bodies, 2]

@@ -239,6 +239,13 @@ class JumpUp(LadderTask):
     def held_for_s(steps: torch.Tensor, env, seconds: float) -> torch.Tensor:
         return steps.double() * env.dt >= seconds
 
+    def critic_state(self, env) -> torch.Tensor:
+        """(N, 3): the current and the best hang streak as fractions of the success hang,
+        and how long both feet have been free [s]."""
+        need = self.config.success_hang_s / env.dt
+        return torch.stack([self.hang_steps / need, self.best_hang_steps / need,
+                            self.feet_free_steps * env.dt], dim=1).double()
+
     # -- rewards ----------------------------------------------------------------------
     def hand_tracking(self, env) -> torch.Tensor:
         d = self.contacts.hand_bar_dist / self.config.tracking_sigma

@@ -14,8 +14,9 @@ from __future__ import annotations
 import numpy as np
 import torch
 
+from sparsetrav.core.env.proprio import quat_yaw as yaw
 from sparsetrav.core.env.terrain_pool import TerrainPool
-from sparsetrav.tasks.brachiation.geometry import to_yaw_frame, yaw
+from sparsetrav.tasks.brachiation.geometry import to_yaw_frame
 from sparsetrav.tasks.brachiation.terrain.ladder import LadderConfig, LadderTerrain
 
 MAX_BARS = 8

@@ -79,6 +79,7 @@ import numpy as np
 import torch
 
 from sparsetrav.core.env.balance_assist import BalanceAssistConfig
+from sparsetrav.core.env.base_rewards import CONTACT_THRESHOLD_N
 from sparsetrav.core.env.randomization import perturb_initial_state
 from sparsetrav.core.env.rewards import RewardTerm
 from sparsetrav.core.env.standing_start import StandingStartProbe, settle_standing_start
@@ -91,7 +92,6 @@ from sparsetrav.tasks.ducking.terrain.overhead_bars import (
     OverheadBarsTerrain,
 )
 
-CONTACT_THRESHOLD_N = 1.0  # same threshold as the base block's contact terms
 PROGRESS_STEP_M = 0.02  # one progress point per 2 cm of closest approach (paper)
 
 
@@ -381,6 +381,10 @@ class DuckingTask(Task):
     def privileged(self, env) -> torch.Tensor:
         hmap = self.height_map.flat(env.backend, env.base_pos, base_yaw(env.base_quat))
         return torch.cat([self.goal_in_base(env), env.base_pos[:, 2:3], hmap], dim=1)
+
+    def critic_state(self, env) -> torch.Tensor:
+        """(N, 2): goal reached, an obstacle touched (this episode)."""
+        return torch.stack([self.reached.double(), self.touched.double()], dim=1)
 
     def reward_terms(self) -> list[RewardTerm]:
         w = self.config.rewards

@@ -41,6 +41,8 @@ from dataclasses import dataclass
 
 import torch
 
+from sparsetrav.core.env.proprio import quat_yaw
+
 WORLD_GROUP = (1, 0, 0, 0, 0, 0)  # geom groups the rays see: world geoms only
 _LIFT = 1e-3  # [m] the upward ray starts this far above the ground hit (not on the surface)
 
@@ -88,10 +90,7 @@ class HeightMapConfig:
                 round(self.width / self.resolution) + 1)
 
 
-def base_yaw(quat: torch.Tensor) -> torch.Tensor:
-    """(N,) heading [rad] of (N, 4) unit quaternions (w, x, y, z)."""
-    w, x, y, z = quat.unbind(dim=1)
-    return torch.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+base_yaw = quat_yaw  # (N,) heading [rad] of (N, 4) unit quaternions (w, x, y, z)
 
 
 class HeightMap:
