@@ -116,3 +116,21 @@ def test_each_episode_ends_in_one_kind_first_failure_first_and_only_once():
 def test_a_task_without_a_rule_is_refused_by_name():
     with pytest.raises(ValueError, match="'traverse' has no teacher success rule"):
         FirstEpisodeRecorder(_env("traverse"))
+
+
+def test_an_episode_ended_by_its_success_counts_as_ended_and_succeeded():
+    env = _env("jump_down")
+    env.task.config = SimpleNamespace(end_on_success=True)
+    wins = torch.zeros(N, dtype=torch.bool)
+    env.task.success = lambda e: wins  # before the recorder, which wraps it
+    rec = FirstEpisodeRecorder(env)
+    need = round(DOWN_HOLD_S / DT)
+    env.task.landed = torch.tensor([True, False])
+    env.task.goal.trigger = torch.tensor([True, True])
+    for i in range(need):
+        wins = torch.tensor([i == need - 1, False])  # env 0's episode ends on this success
+        _step(env, rec)
+    summary = rec.summary()
+    assert summary["episodes"] == 1 and summary["successes"] == 1
+    assert summary["env_successes"] == 1
+    assert summary["terminations"]["success"] == 1 and summary["terminations"]["time_out"] == 0

@@ -23,7 +23,8 @@ and counts only episodes that do not end in a failure, is kept beside them.
 
 Terminations: each first episode ends in exactly one kind, the first of the
 task's failure terminations (in the task's order) true on its last step, else
-``diverged`` (the env's own check), else ``time_out``.
+``diverged`` (the env's own check), else ``time_out``, or ``success`` for a task
+that ends its episodes on success (``end_on_success``).
 """
 
 from __future__ import annotations
@@ -123,6 +124,9 @@ class FirstEpisodeRecorder:
         self._failures: dict[str, torch.Tensor] = {}
         self.kind = torch.full((n,), -1, dtype=torch.long)  # index into self.kinds
         self.env_success = torch.zeros(n, dtype=torch.bool)
+        # A task with end_on_success ends an episode on its success (the env's rule).
+        self.ends_on_success = bool(getattr(getattr(env.task, "config", None), "end_on_success",
+                                            False))
         _after(env.task, "failures", self._on_failures)
         _after(env.task, "success", self._on_success)
 
@@ -137,9 +141,11 @@ class FirstEpisodeRecorder:
 
     def _on_success(self, env, success: torch.Tensor) -> None:
         failed = env.terminated
-        time_out = (env.episode_length_buf >= env.max_episode_length) & ~failed
-        ending = self.active & (failed | time_out) & (self.kind < 0)
+        succeeded = success & ~failed if self.ends_on_success else torch.zeros_like(failed)
+        time_out = (env.episode_length_buf >= env.max_episode_length) & ~failed & ~succeeded
+        ending = self.active & (failed | time_out | succeeded) & (self.kind < 0)
         kind = torch.full_like(self.kind, len(self.failure_names) + 1)  # time_out
+        kind = torch.where(succeeded, len(self.failure_names) + 2, kind)  # success
         kind = torch.where(failed, len(self.failure_names), kind)  # diverged
         for i in reversed(range(len(self.failure_names))):
             kind = torch.where(self._failures[self.failure_names[i]], i, kind)
@@ -148,7 +154,8 @@ class FirstEpisodeRecorder:
 
     @property
     def kinds(self) -> list[str]:
-        return [*self.failure_names, "diverged", "time_out"]
+        ended_by_success = ["success"] if self.ends_on_success else []
+        return [*self.failure_names, "diverged", "time_out", *ended_by_success]
 
     def summary(self) -> dict:
         """Counts over the first episodes that ended: success, the env's, terminations."""
