@@ -29,9 +29,14 @@ from sparsetrav.core.plugins import PluginError
                    "--resume, only ppo.* fields (e.g. a new learning rate).")
 @click.option("--model-extension", type=click.Path(dir_okay=False, path_type=pathlib.Path),
               default=None, help="A `sparsetrav sysid` fitted.yaml applied to the simulator.")
+@click.option("--config", "config_path", type=click.Path(exists=True, dir_okay=False,
+                                                         path_type=pathlib.Path),
+              default=None, help="A TrainConfig YAML as the base of a new run, e.g. a preset "
+              "in configs/train/; --num-envs, --iterations, --seed and --set apply on top.")
 def train(task: str, num_envs: int, iterations: int | None, seed: int, resume: pathlib.Path | None,
           runs: pathlib.Path, overrides: tuple[str, ...],
-          model_extension: pathlib.Path | None = None) -> None:
+          model_extension: pathlib.Path | None = None,
+          config_path: pathlib.Path | None = None) -> None:
     """Train a privileged teacher for TASK (rsl-rl PPO; TensorBoard logs, checkpoints, curve).
 
     --resume RUN continues a killed or finished run from its latest checkpoint;
@@ -45,11 +50,15 @@ def train(task: str, num_envs: int, iterations: int | None, seed: int, resume: p
     from sparsetrav.core.env.factory import default_task_config
     from sparsetrav.core.env.vec_env import EnvConfig
     from sparsetrav.core.learn.teacher import train_teacher
-    from sparsetrav.core.learn.train_config import TrainConfig
+    from sparsetrav.core.learn.train_config import TrainConfig, load_train_config
 
     try:
-        cfg = apply_run_overrides(TrainConfig(task=task, num_envs=num_envs,
-                                              iterations=iterations or 100, seed=seed),
+        if config_path is not None and resume is not None:
+            raise click.UsageError("--config starts a new run; --resume goes on with the "
+                                   "run's own config.yaml")
+        base = TrainConfig() if config_path is None else load_train_config(config_path, task)
+        cfg = apply_run_overrides(dataclasses.replace(base, task=task, num_envs=num_envs,
+                                                      iterations=iterations or 100, seed=seed),
                                   overrides, EnvConfig(), default_task_config(task))
         if model_extension is not None:
             from sparsetrav.core.sysid.extension import load_extension

@@ -107,3 +107,15 @@ class TrainConfig:
                           **algorithm_config(self.exploration)},
             "multi_gpu": None,
         }
+
+
+def load_train_config(path, task: str) -> TrainConfig:
+    """A TrainConfig YAML (a preset under ``configs/train/`` or a run's ``config.yaml``) as
+    the base of a new run of ``task``; keys it lacks keep their defaults."""
+    from sparsetrav.core.config import ConfigError, load_yaml
+
+    cfg = load_yaml(TrainConfig, path)
+    if cfg.task != task:
+        raise ConfigError(str(path), f"a config for task {cfg.task!r}, not {task!r}")
+    return cfg
+
