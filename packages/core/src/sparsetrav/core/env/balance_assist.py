@@ -29,8 +29,23 @@ alone). The horizontal spring pulls the base over the midpoint of the feet
 (p_feet, v_feet: the mean of the two foot bodies), so the robot can still walk,
 crouch and jump (no vertical force, yaw free). From ``fade_level`` up the robot
 is on its own; the sim-to-sim suite runs with the curriculum off (level 1), so
-evaluation and deploy never see the assist. The force is an applied force, so
-``SparsetravEnv.body_contact_force`` (contact = external − applied) is unchanged.
+evaluation and deploy never see the assist.
+
+Two fade rules (``BalanceAssistConfig.fade_rule``):
+
+* ``level`` (default): the scale above, a function of the env's curriculum level,
+  so the assist fades only as the *task* succeeds and harder terrain comes with it.
+* ``falls``: each env keeps its own scale, which starts at the level's value and
+  then moves at the end of every episode: up by ``falls_step_up`` after a failure
+  (for the standing tasks, a fall), down by ``falls_step_down`` after any other end
+  (success or time-out), clamped to [0, 1]. Standing is decoupled from the task:
+  an env loses its help by not falling, whatever its terrain level. The scale
+  settles where the failure rate p satisfies p · step_up = (1 − p) · step_down,
+  i.e. p* = step_down / (step_up + step_down) (0.2 at the defaults) — unless the
+  policy falls less than that even unassisted, in which case the scale reaches 0.
+
+The force is an applied force, so ``SparsetravEnv.body_contact_force``
+(contact = external − applied) is unchanged.
 """
 
 from __future__ import annotations
@@ -40,6 +55,8 @@ from dataclasses import dataclass
 import torch
 
 from sparsetrav.core.env.proprio import quat_rotate
+
+FADE_RULES = ("level", "falls")
 
 
 @dataclass(frozen=True)
@@ -58,28 +75,60 @@ class BalanceAssistConfig:
     """On the base's horizontal velocity relative to the feet's mean [N·s/m]."""
     fade_level: float = 0.5
     """Curriculum level at which the assist reaches zero (linear from full at level 0)."""
+    fade_rule: str = "level"
+    """``level`` or ``falls`` (module docstring)."""
+    falls_step_up: float = 0.2
+    """``falls`` rule: scale gained by an episode that ends in a failure."""
+    falls_step_down: float = 0.05
+    """``falls`` rule: scale lost by an episode that ends otherwise (success, time-out)."""
 
     def __post_init__(self) -> None:
         for name in ("stiffness", "damping", "position_stiffness", "position_damping"):
             if getattr(self, name) < 0:
                 raise ValueError(f"balance_assist.{name}={getattr(self, name)}: must be >= 0")
+        if self.fade_rule not in FADE_RULES:
+            raise ValueError(f"balance_assist.fade_rule={self.fade_rule!r}: choose one of "
+                             f"{FADE_RULES}")
+        if not (0.0 <= self.falls_step_up <= 1.0 and 0.0 <= self.falls_step_down <= 1.0):
+            raise ValueError("balance_assist.falls_step_up/falls_step_down must be in [0, 1]")
         if not 0.0 < self.fade_level <= 1.0:
             raise ValueError(f"balance_assist.fade_level={self.fade_level}: must be in (0, 1] "
                              "(the curriculum level where the assist ends)")
 
 
 class BalanceAssist:
-    """Computes and applies the fading upright couple; see the module docstring."""
+    """Computes and applies the fading upright couple; see the module docstring.
+
+    Attributes: falls_scale (N,) float64 in [0, 1] or None — the ``falls`` rule's
+    per-env scale, set from the levels the first time :meth:`scale` is asked.
+    """
 
     def __init__(self, cfg: BalanceAssistConfig, base_body: int, foot_bodies: torch.Tensor
                  ) -> None:
         self.cfg, self.base, self.feet = cfg, base_body, foot_bodies
+        self.falls_scale: torch.Tensor | None = None
+
+    def level_scale(self, levels: torch.Tensor) -> torch.Tensor:
+        """(N,) the ``level`` rule's assistance in [0, 1] for curriculum levels (N,)."""
+        return (1.0 - levels / self.cfg.fade_level).clamp(0.0, 1.0)
 
     def scale(self, levels: torch.Tensor) -> torch.Tensor:
-        """(N,) assistance in [0, 1] for curriculum levels (N,)."""
+        """(N,) assistance in [0, 1] of each env (levels (N,): the curriculum's)."""
         if not self.cfg.enabled:
             return torch.zeros_like(levels)
-        return (1.0 - levels / self.cfg.fade_level).clamp(0.0, 1.0)
+        if self.cfg.fade_rule == "falls":
+            if self.falls_scale is None:
+                self.falls_scale = self.level_scale(levels).clone()
+            return self.falls_scale
+        return self.level_scale(levels)
+
+    def update(self, env_ids: torch.Tensor, failed: torch.Tensor, levels: torch.Tensor) -> None:
+        """Episode ends of ``env_ids`` (failed (len,) bool): move the ``falls`` scales."""
+        if not self.cfg.enabled or self.cfg.fade_rule != "falls" or len(env_ids) == 0:
+            return
+        current = self.scale(levels)
+        delta = torch.where(failed, self.cfg.falls_step_up, -self.cfg.falls_step_down)
+        current[env_ids] = (current[env_ids] + delta.to(current.dtype)).clamp(0.0, 1.0)
 
     def torque(self, base_quat: torch.Tensor, ang_vel_body: torch.Tensor,
                levels: torch.Tensor) -> torch.Tensor:

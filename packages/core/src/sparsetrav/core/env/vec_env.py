@@ -265,6 +265,8 @@ class SparsetravEnv(VecEnv):
                 logs["Episode_Termination/success"] = succeeded[reset_ids].double().mean()
             logs["Episode/success"] = success[reset_ids].double().mean()
             self.curriculum.update(reset_ids, success[reset_ids], failed[reset_ids])
+            if self.curriculum.cfg.enabled:  # curriculum off (evaluation): no assist ever
+                self.assist.update(reset_ids, failed[reset_ids], self.curriculum.levels)
             self._reset(reset_ids)
         logs["Curriculum/level_mean"] = self.curriculum.levels.mean()
         if self.assist.cfg.enabled:
