@@ -16,6 +16,7 @@ Usage: python3.12 scripts/gpu_bundle_selftest.py [--out build/gpu-bundle]
 from __future__ import annotations
 
 import argparse
+import os
 import pathlib
 import shutil
 import subprocess
@@ -68,7 +69,8 @@ def main(argv: list[str] | None = None) -> int:
             print(f"missing from the site: {name}")
             return 1
     env = {"PYTHONPATH": f"{site}:{standin}", "PATH": "/usr/bin:/bin", "MUJOCO_GL": "disable",
-           "WARP_CACHE_PATH": str(scratch / "warp-cache")}
+           # The make target's kernel cache (warp's cache is per warp version, not per Python).
+           "WARP_CACHE_PATH": os.environ.get("WARP_CACHE_PATH", str(scratch / "warp-cache"))}
     return subprocess.run([sys.executable, "-S", "-c", STEP], env=env).returncode
 
 

@@ -20,7 +20,16 @@ except Exception as exc:  # not installed, or no warp-lang build for this platfo
                 "optional: pip install -e 'packages/core[warp]' (Linux x86_64/aarch64, macOS "
                 "arm64, Windows x64)", allow_module_level=True)
 
-from sparsetrav.core.config import apply_overrides
+from sparsetrav.core.bench.gpu.parity import (
+    PARITY,
+    REWARD_ATOL,
+    REWARD_RTOL,
+    SAME_STATE_PIXELS,
+    TERRAIN,
+    TRAJECTORY_PIXELS,
+)
+from sparsetrav.core.bench.gpu.parity import differing_pixels as _differing_pixels
+from sparsetrav.core.bench.gpu.parity import lidar_of as _lidar
 from sparsetrav.core.env import DomainRandomizationConfig, EnvConfig
 from sparsetrav.core.env.factory import make_env
 from sparsetrav.core.plugins import get_registry
@@ -55,21 +64,18 @@ STEPS = 100
 # 7.2e-2 jump_up and 5.2e-2 traverse (seed-sensitive: another seed gave 0.28, and
 # traverse episodes that end on one backend only). A misplaced terrain, start or
 # reset ends episodes differently, changes the variants drawn or the lidar frames.
-PARITY = {"ducking": (1, 1e-4), "brachiate": (10, 0.1), "jump_down": (10, 0.1),
-          "jump_up": (10, 0.5), "traverse": (10, 0.5)}
-# Ladder tasks: four variants on one curriculum level, so the two envs draw different
-# ones (2 and 0, or 0 and 3) and per-world terrain is part of the comparison. Ducking
-# keeps two (its per-world terrain is checked by the ray test): with four, env 1 of
-# seed 3 starts with its feet 2 cm inside each other, a box-box contact (see above).
-TERRAIN = {task: ("task.terrain_variants=4", "task.terrain_levels=1") for task in PARITY}
-TERRAIN["ducking"] = ("task.terrain_variants=2",)
-REWARD_RTOL, REWARD_ATOL = 0.05, 0.5  # episode-sum per env over the 100 steps (<= 2.5%)
+# PARITY (window, bound) lives in sparsetrav.core.bench.gpu.parity, which the GPU check
+# (scripts/gpu_check.sh) runs on CUDA against the same bounds.
+# Ladder tasks (TERRAIN): four variants on one curriculum level, so the two envs draw
+# different ones (2 and 0, or 0 and 3) and per-world terrain is part of the comparison.
+# Ducking keeps two (its per-world terrain is checked by the ray test): with four, env 1
+# of seed 3 starts with its feet 2 cm inside each other, a box-box contact (see above).
+# Rewards (REWARD_RTOL/ATOL): episode-sum per env over the 100 steps (<= 2.5%).
 # E1R frames (range channel; a pixel differs when its validity or range (> 1 cm)
 # does): cast at the same state they are identical (measured 0 pixels in every task;
-# allowed: rays grazing an edge). The frames in the observations follow the
-# re-synced trajectories: measured mean over steps <= 0.9%, worst frame 9% (seed 4).
-SAME_STATE_PIXELS = 0.005
-TRAJECTORY_PIXELS = 0.03  # mean over the 100 steps
+# allowed: rays grazing an edge), SAME_STATE_PIXELS 0.5%. The frames in the observations
+# follow the re-synced trajectories: measured mean over steps <= 0.9%, worst frame 9%
+# (seed 4); TRAJECTORY_PIXELS is 3% (mean over the 100 steps).
 RAY_TOL = 1e-4  # [m], float32 ray casting against float64 (measured 2.6e-5)
 
 
@@ -78,19 +84,6 @@ def _pair(task: str, num_envs: int, *extra: str):
     cpu = make_env(task, num_envs, [*common, "env.sim.backend=cpu"])
     warp = make_env(task, num_envs, [*common, "env.sim.backend=warp", "env.sim.device=cpu"])
     return cpu, warp
-
-
-def _lidar(env):
-    """A second E1R on the env's backend, configured as the task's (to cast on demand)."""
-    spec = get_registry().get("sensor", env.task.config.lidar_sensor)
-    config = apply_overrides(spec.default_config(), env.task.config.lidar_overrides)
-    return spec.build(config)(env.backend)
-
-
-def _differing_pixels(frame_a: torch.Tensor, frame_b: torch.Tensor) -> float:
-    ra, rb = frame_a[..., 3], frame_b[..., 3]
-    bad = ((ra >= 0) != (rb >= 0)) | ((ra - rb).abs() > 0.01)
-    return bad.double().mean().item()
 
 
 @pytest.mark.parametrize("task", list(PARITY))
