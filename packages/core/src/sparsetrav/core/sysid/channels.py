@@ -61,13 +61,24 @@ def substep_torques(log: RobotLog, base: ActuationConfig, joints) -> np.ndarray:
     pipe = ActuationPipeline(base, num_envs=n, joints=joints)
     cmd = torch.from_numpy(log.cmd_q[command_index(log)])
     q, qd = np.nan_to_num(log.q), np.nan_to_num(log.qd)
-    frac = (np.arange(n) / n)[:, None]
+    # Cubic Hermite between samples from q and the measured q̇ at both ends: at a fast
+    # target step (a kick) the state curves within the 20 ms, and a straight line put
+    # the battery replay of an independent null log 0.06 V RMS off (noise 0.02 V).
+    s = np.arange(n) / n
+    h00, h10 = 2 * s ** 3 - 3 * s ** 2 + 1, s ** 3 - 2 * s ** 2 + s
+    h01, h11 = -2 * s ** 3 + 3 * s ** 2, s ** 3 - s ** 2
+    d00, d10 = 6 * s ** 2 - 6 * s, 3 * s ** 2 - 4 * s + 1
+    d01, d11 = -6 * s ** 2 + 6 * s, 3 * s ** 2 - 2 * s
+    dt = float(np.median(np.diff(log.t))) if t > 1 else base.control_dt
+    col = lambda x: x[:, None]  # noqa: E731
     effort = np.nan_to_num(log.effort)
     out = np.zeros((t, n, j))
     for k in range(t):
         k1 = min(k + 1, t - 1)
-        qs = torch.from_numpy(q[k] + frac * (q[k1] - q[k]))
-        qds = torch.from_numpy(qd[k] + frac * (qd[k1] - qd[k]))
+        q0, q1, v0, v1 = q[k], q[k1], qd[k] * dt, qd[k1] * dt
+        qs = torch.from_numpy(col(h00) * q0 + col(h10) * v0 + col(h01) * q1 + col(h11) * v1)
+        qds = torch.from_numpy((col(d00) * q0 + col(d10) * v0 + col(d01) * q1
+                                + col(d11) * v1) / dt)
         pipe.set_targets(cmd[k].expand(n, j))
         tau = pipe.torque(qs, qds).numpy()
         out[k] = np.abs(effort[k][None] + tau - tau[:1])

@@ -34,7 +34,7 @@ BOOTSTRAP_DRAWS = 200
 BLOCK_S = 1.0
 MAX_EFFECTS = 4
 CONFIDENT_GAIN = 0.9  # a channel left structured keeps its names only above this total gain
-MOVED_SHARE = 0.1  # a statistic counts as moved by the fit at this share of the largest pull
+MOVED_SHARE = 0.1  # a row counts as acted on when the fit lowers its SSE by this share
 
 
 @dataclass
@@ -188,6 +188,7 @@ def _search(states: dict[str, ChannelState], pool: list[Effect], accepted: list[
                 nparams = len(effect.params)
                 ncont = sum(not p.integer for p in effect.params)
                 jac = fit.jacobian[:, fit.jacobian.shape[1] - ncont:]
+                jac = np.hstack([jac, _integer_columns(st, effect, fit)])
                 null = null_gain_quantile(jac, st.residual, st.folds, st.channel.joint,
                                           NULL_DRAWS, NULL_QUANTILE, rng)
                 threshold = max(null, 0.0) + PARAM_PENALTY * nparams + MIN_GAIN
@@ -210,14 +211,32 @@ def _search(states: dict[str, ChannelState], pool: list[Effect], accepted: list[
                                  threshold))
 
 
+def _integer_columns(st: ChannelState, effect: Effect, fit: Fit) -> np.ndarray:
+    """(R, k) residual change of one step of each integer parameter of ``effect`` from its
+    fit: the direction its exhaustive search moved along, for the null threshold (without
+    it an integer effect's null was 0, and a search over 31 floor voltages found 9 % of a
+    null log's battery misfit at a threshold of 0.03)."""
+    cols = []
+    for p in effect.params:
+        if not p.integer:
+            continue
+        values = {k: dict(v) for k, v in fit.values.items()}
+        v = values[effect.name][p.name]
+        values[effect.name][p.name] = v + 1 if v + 1 <= p.high else v - 1
+        cols.append(st.channel.residuals([{**st.fixed, **values}])[0] - fit.residual)
+    return np.stack(cols, axis=1) if cols else np.zeros((fit.residual.size, 0))
+
+
 def _withdraw(st: ChannelState, accepted: list[Accepted]) -> list[Accepted]:
     """The names of ``st``'s channel when it stays structured below CONFIDENT_GAIN (reset)."""
     if st.fit is None:
         return []
     total = 1.0 - st.heldout_sse / max(st.start_sse, 1e-300)
     rows = _moved_rows(st)
+    log = getattr(st.channel, "log", None)
+    names = getattr(st.channel, "row_names", None) or (log.joint_names if log else None)
     if total < CONFIDENT_GAIN and structured(for_structure(st.channel, st.fit.residual)[rows],
-                                             st.channel.joint[rows]):
+                                             st.channel.joint[rows], st.channel.name, names):
         st.effects, st.fit = [], None
         return [a for a in accepted if a.effect.channel == st.channel.name]
     return []
@@ -231,23 +250,20 @@ def for_structure(channel: Channel, residual: np.ndarray) -> np.ndarray:
 
 
 def _moved_rows(st: ChannelState) -> np.ndarray:
-    """Rows whose structure counts against the channel's names.
+    """Rows whose structure counts against the channel's names: those the accepted
+    effects act on, i.e. whose sum of squares the fit lowered by MOVED_SHARE or more.
 
-    On joint channels every row (an effect acts on all joints). On channels whose
-    rows are distinct statistics (``row_names``: lidar; dynamics, q and q̇ per
-    joint), only the statistics the accepted effects move: structure in a
-    statistic they do not touch (say the edge statistics under a range bias, or
-    the waist yaw, which has no gravity gradient, under a zero offset) is
-    reported as unexplained but is no sign that the names are wrong.
+    Structure in a row they leave as it was (the edge statistics under a range bias,
+    the waist yaw under a zero offset, a joint the baseline misfits anyway) is
+    reported as unexplained but is no sign that the names are wrong; structure left
+    in a row they acted on is (an out-of-library effect's closest name). Rows are
+    joints (actuator, battery), q and q̇ per joint (dynamics) or statistics (lidar).
     """
-    jac = st.fit.jacobian
-    every = np.ones(st.channel.joint.shape, dtype=bool)
-    if getattr(st.channel, "row_names", None) is None or jac.shape[1] == 0:
-        return every
-    kinds = np.unique(st.channel.joint)
-    pull = np.array([np.abs(jac[st.channel.joint == k]).mean() for k in kinds])
-    moved = kinds[pull >= MOVED_SHARE * pull.max()] if pull.max() > 0 else kinds
-    return np.isin(st.channel.joint, moved)
+    joint = st.channel.joint
+    start = np.bincount(joint - joint.min(), weights=st.start_residual ** 2)
+    now = np.bincount(joint - joint.min(), weights=st.fit.residual ** 2)
+    acted = now <= (1.0 - MOVED_SHARE) * start
+    return acted[joint - joint.min()]
 
 
 def _asymptotic(st: ChannelState) -> dict[str, dict[str, float]]:

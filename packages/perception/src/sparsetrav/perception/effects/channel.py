@@ -304,7 +304,7 @@ class LidarChannel(Channel):
         simulator's own :class:`TrainingNoise`, same dither draws for every candidate),
         cached."""
         n = cfg.noise
-        key = (n.cone_angle, n.calib_fixed_rpy, n.max_range)
+        key = (n.cone_angle, n.calib_fixed_rpy, n.calib_fixed_xyz, n.max_range)
         if key in self._casts:
             self._casts.move_to_end(key)
             return self._casts[key]
@@ -340,7 +340,8 @@ class LidarChannel(Channel):
         if not footprint:
             return self._stats(self._stages.moments(noise, self._cast(cfg))), frozen
         home = dataclasses.replace(noise, cone_angle=base.cone_angle,
-                                   calib_fixed_rpy=base.calib_fixed_rpy)
+                                   calib_fixed_rpy=base.calib_fixed_rpy,
+                                   calib_fixed_xyz=base.calib_fixed_xyz)
         if home == noise:
             return self._stats(self._stages.moments(noise, self._footprint())), frozen
         single = self._stats(self._stages.moments(noise, self._cast(cfg)))

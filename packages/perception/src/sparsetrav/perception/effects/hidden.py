@@ -10,7 +10,7 @@ import numpy as np
 
 LIDAR_SEARCHABLE = ("lidar_range_bias", "lidar_range_noise", "lidar_edge_dropout",
                     "lidar_latency", "lidar_mount_miscalibration", "lidar_spurious_returns",
-                    "lidar_edge_bleed", "lidar_beam_divergence")
+                    "lidar_edge_bleed", "lidar_beam_divergence", "lidar_mount_offset")
 
 
 def draw_lidar_effect(name: str, rng: np.random.Generator) -> dict[str, float]:
@@ -31,6 +31,9 @@ def draw_lidar_effect(name: str, rng: np.random.Generator) -> dict[str, float]:
         return {"rate": rng.uniform(0.02, 0.05)}
     if name == "lidar_edge_bleed":
         return {"mix_prob": rng.uniform(0.25, 0.5), "cone_scale": 1.0}
+    if name == "lidar_mount_offset":
+        return {"x": rng.uniform(-0.02, 0.02), "y": sign * rng.uniform(0.01, 0.025),
+                "z": rng.uniform(-0.02, 0.02)}
     if name == "lidar_beam_divergence":
         return {"cone_scale": rng.uniform(1.5, 2.5)}
     raise KeyError(f"no draw for effect {name!r}; drawable: {LIDAR_SEARCHABLE}")

@@ -93,6 +93,14 @@ def _mount(cfg, v):
     return _noise(cfg, calib_fixed_rpy=tuple(a + b for a, b in zip(old, rpy, strict=True)))
 
 
+def _offset(cfg, v):
+    xyz = (float(v["x"]), float(v["y"]), float(v["z"]))
+    if xyz == (0.0, 0.0, 0.0):
+        return cfg
+    old = cfg.noise.calib_fixed_xyz
+    return _noise(cfg, calib_fixed_xyz=tuple(a + b for a, b in zip(old, xyz, strict=True)))
+
+
 def _synthesize(out, effects, seed: int = 0, cfg=None):
     from sparsetrav.perception.effects.synth import synthesize_with_lidar
 
@@ -146,5 +154,9 @@ LIDAR_EFFECTS: tuple[Effect, ...] = (
     Effect("lidar_mount_miscalibration", CHANNEL,
            "the sensor is mounted rotated against its nominal frame (fixed roll, pitch, yaw)",
            (_angle("roll"), _angle("pitch"), _angle("yaw")), apply_lidar=_mount, extra=_EXTRA),
+    Effect("lidar_mount_offset", CHANNEL,
+           "the sensor is mounted shifted from its nominal origin (fixed x, y, z, sensor frame)",
+           tuple(EffectParam(a, 0.0, -0.05, 0.05, "m", resolution=0.003, fd_step=0.002)
+                 for a in "xyz"), apply_lidar=_offset, extra=_EXTRA),
 )
 """The lidar effects, in the order reports list them."""

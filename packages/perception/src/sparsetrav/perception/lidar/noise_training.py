@@ -78,6 +78,9 @@ class TrainingNoiseConfig:
     calib_fixed_rpy: tuple[float, float, float] = (0.0, 0.0, 0.0)
     """A fixed mounting error (roll, pitch, yaw) [rad] added to the per-episode draw
     (sysid ``lidar_mount_miscalibration``; zeros = none)."""
+    calib_fixed_xyz: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    """A fixed mounting offset (x, y, z) in the nominal sensor frame [m] added to the
+    per-episode draw (sysid ``lidar_mount_offset``; zeros = none)."""
 
     def __post_init__(self) -> None:
         for name in ("edge_drop_prob", "edge_mix_prob", "outlier_prob",
@@ -101,6 +104,9 @@ class TrainingNoiseConfig:
                                                   for a in self.calib_fixed_rpy):
             raise ValueError(f"TrainingNoiseConfig.calib_fixed_rpy={self.calib_fixed_rpy!r}: "
                              "give (roll, pitch, yaw) in rad, each in (-pi, pi)")
+        if len(self.calib_fixed_xyz) != 3 or any(abs(a) > 1.0 for a in self.calib_fixed_xyz):
+            raise ValueError(f"TrainingNoiseConfig.calib_fixed_xyz={self.calib_fixed_xyz!r}: "
+                             "give (x, y, z) in m, each within 1 m")
         if not self.max_range > 0.0:
             raise ValueError(f"TrainingNoiseConfig.max_range={self.max_range!r}: must be > 0 [m]")
 
@@ -143,6 +149,7 @@ class TrainingNoise(NoiseModel):
         self._calib_rot = torch.eye(3, dtype=dtype, device=self.device).repeat(num_envs, 1, 1)
         # Only a non-zero fixed error takes the rotation path: zeros stay bit-identical.
         self._fixed_rotation = any(float(a) != 0.0 for a in cfg.calib_fixed_rpy)
+        self._fixed_offset = any(float(a) != 0.0 for a in cfg.calib_fixed_xyz)
         self.reset(torch.arange(num_envs, device=self.device))
 
     def _rand(self, *shape: int, dtype: torch.dtype | None = None) -> torch.Tensor:
@@ -184,8 +191,14 @@ class TrainingNoise(NoiseModel):
                                                device=self.device)
             self.calib_angles[env_ids] = angles
             self._calib_rot[env_ids] = rotation_rpy(angles)
-        if cfg.calib_position > 0:
-            self.calib_offset[env_ids] = (2.0 * self._rand(n, 3) - 1.0) * cfg.calib_position
+        if cfg.calib_position > 0 or self._fixed_offset:
+            offset = torch.zeros((n, 3), dtype=self.calib_offset.dtype, device=self.device)
+            if cfg.calib_position > 0:
+                offset = (2.0 * self._rand(n, 3) - 1.0) * cfg.calib_position
+            if self._fixed_offset:
+                offset = offset + torch.tensor(cfg.calib_fixed_xyz, dtype=offset.dtype,
+                                               device=self.device)
+            self.calib_offset[env_ids] = offset
 
     def rays(self, env_ids: torch.Tensor
              ) -> tuple[torch.Tensor | None, torch.Tensor | None, torch.Tensor]:
@@ -211,7 +224,8 @@ class TrainingNoise(NoiseModel):
             dirs = cm.transpose(1, 2)
         rotated = cfg.calib_rotation > 0 or self._fixed_rotation
         rotation = self._calib_rot[env_ids] if rotated else None
-        offset = self.calib_offset[env_ids] if cfg.calib_position > 0 else None
+        shifted = cfg.calib_position > 0 or self._fixed_offset
+        offset = self.calib_offset[env_ids] if shifted else None
         return offset, rotation, dirs[:, :, None]
 
     def ranges(self, env_ids: torch.Tensor, dist: torch.Tensor,
