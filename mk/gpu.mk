@@ -12,7 +12,7 @@
 
 GPU_BUNDLE ?= build/gpu-bundle
 GPU_BUNDLE_ARGS ?=
-PYTHON312 ?= $(firstword $(shell command -v python3.12) $(wildcard $(HOME)/.pyenv/versions/3.12*/bin/python3.12))
+PYTHON312 ?= $(firstword $(wildcard $(HOME)/.pyenv/versions/3.12*/bin/python3.12) $(shell command -v python3.12))
 
 .PHONY: gpu-bundle gpu-bundle-check gpu-plan gpu-rehearsal
 

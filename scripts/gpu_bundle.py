@@ -332,6 +332,13 @@ def write_plan(manifest: dict, out: pathlib.Path, tree: int) -> str:
         else:
             cmd = f"bash scripts/gpu_check.sh --bundle {carry} --minutes 8.5 $OUT"
             lines += [f"{k}. carry `[\"{carry}\"]`, timeout_s 600 ({total:.1f} MiB): `{cmd}`"]
+    lines += [f"{len(parts) + 1}. give_back at once; the files are gpu_check.json, gpu_check.log, "
+              "model_<it>.pt, curve.csv, curve.png, terms.csv, gpu_config.yaml "
+              "(docs/warp_backend.md, \"The GPU check\")"]
+    worst = tree + max(p["size"] for p in parts)
+    if worst > CALL_LIMIT - TREE_MARGIN:
+        lines += ["", f"WARNING: a call would carry {worst / 2**20:.1f} MiB (64 MiB at most): "
+                  "the working tree grew; run `make gpu-bundle` again (it re-splits)."]
     lines += ["", "Left out (not imported by the check): "
               + ", ".join(f"{n} ({why})" for n, why in manifest["left_out"].items()), ""]
     text = "\n".join(lines)

@@ -64,8 +64,8 @@ def main(argv: list[str] | None = None) -> int:
     if not standin.exists():
         subprocess.run([sys.executable, "-m", "pip", "install", "--quiet", "--target",
                         str(standin), *STANDIN_PACKAGES], check=True)
-    for name in PRESENT_ONLY:
-        if not any((site / name / f).exists() for f in ("__init__.py",)):
+    for name in PRESENT_ONLY:  # a folder (rosbags is a namespace package: no __init__.py)
+        if not any((site / name).rglob("*.py")):
             print(f"missing from the site: {name}")
             return 1
     env = {"PYTHONPATH": f"{site}:{standin}", "PATH": "/usr/bin:/bin", "MUJOCO_GL": "disable",

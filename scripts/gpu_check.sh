@@ -24,7 +24,7 @@ done
 
 PY="${PYTHON:-python3}"
 export PYTHONUNBUFFERED=1
-export MUJOCO_GL="${MUJOCO_GL:-disable}"     # no rendering in the check; no GL libraries needed
+export MUJOCO_GL=disable   # the check renders nothing: no GL libraries needed, none imported
 export GIT_PYTHON_REFRESH="${GIT_PYTHON_REFRESH:-quiet}"  # rsl-rl imports GitPython; git may be absent
 export WARP_CACHE_PATH="${WARP_CACHE_PATH:-$PWD/build/gpu-warp-cache}"  # kept by a warm machine
 
