@@ -47,6 +47,8 @@ def parse(argv: list[str] | None) -> argparse.Namespace:
     p.add_argument("--burst-max-iterations", type=int, default=None)
     p.add_argument("--burst-min-s", type=float, default=60.0,
                    help="skip the burst with less than this left")
+    p.add_argument("--burst-reserve-s", type=float, default=150.0,
+                   help="throughput stages stop short of leaving the burst less than this")
     p.add_argument("--task-set", action="append", default=[], metavar="KEY=VALUE",
                    help="task override for the probe, throughput and burst envs (repeatable)")
     p.add_argument("--resume-set", action="append", default=[], metavar="KEY=VALUE",
@@ -219,7 +221,8 @@ def main(argv: list[str] | None = None) -> int:
         r = check.stage(f"throughput_{n}", "throughput",
                         {**base, "cuda_graph": graph, "num_envs": n,
                          "step_seconds": args.step_seconds,
-                         "ppo_iterations": args.ppo_iterations}, args.size_s)
+                         "ppo_iterations": args.ppo_iterations},
+                        min(args.size_s, check.left() - args.burst_reserve_s))
         if r.get("timed_out"):
             break  # a larger env count takes longer still
     measured = check.summary["stages"].get("throughput", {}).get(str(args.burst_envs), {})
