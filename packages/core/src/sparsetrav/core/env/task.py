@@ -108,6 +108,20 @@ class Task(abc.ABC):
         ``end_on_success`` it ends the episode the first step it is true)."""
         return torch.zeros(env.num_envs, dtype=torch.bool)
 
+    def mirror_observation(self, env, group: str, x: torch.Tensor) -> torch.Tensor:
+        """The left/right mirror (y -> -y) of this task's part of observation ``group``.
+
+        ``x`` is (n, D): all of ``command`` and ``aux``, the head of ``privileged`` that
+        :meth:`privileged` returns, the tail of ``critic_state`` that :meth:`critic_state`
+        returns; rows are any batch of observations, not necessarily the env's. The
+        result has the shape of ``x``: the observation the mirrored state would give
+        (``sparsetrav.core.env.mirror``). Symmetry augmentation needs it for every group
+        the env emits; by default there is none.
+        """
+        raise NotImplementedError(
+            f"task {self.name!r} has no mirror for observation group {group!r}: symmetry "
+            "augmentation (symmetry.enabled) needs Task.mirror_observation for it")
+
     def phase(self, env) -> torch.Tensor:
         """(N,) long phase id (index into :attr:`phases`)."""
         return torch.zeros(env.num_envs, dtype=torch.long)

@@ -14,6 +14,7 @@ terms, termination counts and curriculum levels.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import types
 
 import numpy as np
@@ -28,6 +29,7 @@ from sparsetrav.core.env.balance_assist import BalanceAssist
 from sparsetrav.core.env.base_rewards import BaseRewardConfig, base_reward_terms
 from sparsetrav.core.env.curriculum import CurriculumConfig, LevelCurriculum
 from sparsetrav.core.env.history import FrameHistory
+from sparsetrav.core.env.mirror import EnvMirror
 from sparsetrav.core.env.proprio import proprio_frame
 from sparsetrav.core.env.randomization import (
     Disturbances,
@@ -186,6 +188,12 @@ class SparsetravEnv(VecEnv):
             arm_joints=torch.tensor([names.index(j) for j in robot.arm_joints]),
             limb_budgets=limb_budgets,
         )
+
+    @functools.cached_property
+    def mirror(self) -> EnvMirror:
+        """Left/right mirrors of this env's states, actions and observations (built on
+        first use: symmetry augmentation, tests)."""
+        return EnvMirror(self)
 
     # -- state views used by rewards and tasks -------------------------------------
     @property

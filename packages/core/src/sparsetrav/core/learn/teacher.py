@@ -27,6 +27,7 @@ from sparsetrav.core.env.factory import make_env
 from sparsetrav.core.learn.action_space import ActionSpace
 from sparsetrav.core.learn.curve_runner import CHECKPOINT_KEYS
 from sparsetrav.core.learn.distributed import DistributedCurveRunner, RankInfo, finish, rank_config
+from sparsetrav.core.learn.symmetry import check_env as check_symmetry
 from sparsetrav.core.learn.train_config import TrainConfig
 
 
@@ -124,6 +125,8 @@ def _train(cfg: TrainConfig, info: RankInfo, run_dir: pathlib.Path | None,
                    [*cfg.env_overrides_for_make_env(), f"env.seed={cfg.seed}"])
     if env.device.type == "cuda":
         torch.cuda.set_device(env.device)  # bare "cuda" tensors of this rank go to its GPU
+    if cfg.symmetry.enabled:
+        check_symmetry(env)  # a task without a mirror fails here, before any rollout
     if info.is_main:
         ActionSpace.of_env(env).save(run_dir)
     # The policy learns on the env's device: observations never cross the bus.

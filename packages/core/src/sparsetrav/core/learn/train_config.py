@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from sparsetrav.core.learn import symmetry as sym
 from sparsetrav.core.learn.exploration import ExplorationConfig, algorithm_config
 
 
@@ -63,6 +64,8 @@ class TrainConfig:
     policy: PolicyConfig = field(default_factory=PolicyConfig)
     # Bounds / schedule of the action std (core.learn.exploration); off by default.
     exploration: ExplorationConfig = field(default_factory=ExplorationConfig)
+    # Left/right mirror augmentation / loss through rsl-rl (core.learn.symmetry); off.
+    symmetry: sym.SymmetryConfig = field(default_factory=sym.SymmetryConfig)
     task_overrides: tuple[str, ...] = ("lidar=false",)  # applied to the task config
     env_overrides: tuple[str, ...] = ()  # applied to EnvConfig
 
@@ -104,7 +107,8 @@ class TrainConfig:
             "critic": {"class_name": "MLPModel", "hidden_dims": list(p.critic_hidden),
                        "activation": p.activation, "obs_normalization": p.obs_normalization},
             "algorithm": {"class_name": "PPO", **self.ppo.__dict__,
-                          **algorithm_config(self.exploration)},
+                          **algorithm_config(self.exploration),
+                          **sym.algorithm_config(self.symmetry)},
             "multi_gpu": None,
         }
 

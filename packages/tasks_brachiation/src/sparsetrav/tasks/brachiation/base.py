@@ -18,6 +18,7 @@ import torch
 from sparsetrav.core.env import RewardTerm, Task, TaskConfig
 from sparsetrav.core.env.proprio import quat_rotate_inverse
 from sparsetrav.core.env.randomization import perturb_initial_state
+from sparsetrav.core.sim.mirror import AXIAL, POLAR, mirror_vectors
 from sparsetrav.tasks.brachiation.commands import GoalCommand
 from sparsetrav.tasks.brachiation.geometry import (
     CONTACT_THRESHOLD_N,
@@ -32,7 +33,7 @@ from sparsetrav.tasks.brachiation.hang_start import (
     nominal_pose,
     settle_hang_starts,
 )
-from sparsetrav.tasks.brachiation.ladder_scene import LadderScene
+from sparsetrav.tasks.brachiation.ladder_scene import LadderScene, mirror_bar_observation
 from sparsetrav.tasks.brachiation.terrain.ladder import LadderConfig
 
 
@@ -195,6 +196,22 @@ class LadderTask(Task):
         axis = torch.nn.functional.normalize(ends[:, 1] - ends[:, 0], dim=1)
         mid = quat_rotate_inverse(env.base_quat, centres[rows, k] - env.base_pos)
         return torch.cat([mid, quat_rotate_inverse(env.base_quat, axis)], dim=1)
+
+    def mirror_observation(self, env, group: str, x: torch.Tensor) -> torch.Tensor:
+        """Mirrors (y -> -y) of the ladder tasks' groups: ``command`` (goal y negated,
+        trigger kept), ``privileged`` (bars: :func:`mirror_bar_observation`), ``aux``
+        (midpoint polar; the axis runs from a bar's -y end to its +y end, so it maps
+        like an axial vector) and ``critic_state`` (timers and flags: unchanged)."""
+        if group == "command":
+            return x * x.new_tensor([1.0, -1.0, 1.0])
+        if group == "privileged":
+            return mirror_bar_observation(x)
+        if group == "aux":
+            return torch.cat([mirror_vectors(x[:, :3], POLAR), mirror_vectors(x[:, 3:], AXIAL)],
+                             dim=1)
+        if group == "critic_state":
+            return x
+        return super().mirror_observation(env, group, x)
 
     # -- helpers for start states -----------------------------------------------------
     def write_hanging_start(self, env, env_ids: torch.Tensor) -> None:

@@ -16,6 +16,7 @@ import torch
 
 from sparsetrav.core.env.proprio import quat_yaw as yaw
 from sparsetrav.core.env.terrain_pool import TerrainPool
+from sparsetrav.core.sim.mirror import POLAR, mirror_vectors
 from sparsetrav.tasks.brachiation.geometry import to_yaw_frame
 from sparsetrav.tasks.brachiation.terrain.ladder import LadderConfig, LadderTerrain
 
@@ -111,3 +112,15 @@ class LadderScene:
         rel = rel.reshape(env.num_envs, MAX_BARS, 6) * valid[..., None]
         return torch.cat([rel, self.of_env("radii")[..., None], valid[..., None].double()],
                          dim=-1).reshape(env.num_envs, -1)
+
+
+def mirror_bar_observation(x: torch.Tensor) -> torch.Tensor:
+    """(n, MAX_BARS * 8) :meth:`LadderScene.bar_observation` of the mirrored state (y -> -y).
+
+    Each bar's endpoints are mirrored and swapped: the ladder builds endpoint 0 at the
+    bar's -y end, so the mirrored bar's endpoint 0 is the mirror of endpoint 1.
+    """
+    bars = x.reshape(x.shape[0], MAX_BARS, 8)
+    e0, e1, rest = bars[..., 0:3], bars[..., 3:6], bars[..., 6:]
+    out = torch.cat([mirror_vectors(e1, POLAR), mirror_vectors(e0, POLAR), rest], dim=-1)
+    return out.reshape(x.shape)

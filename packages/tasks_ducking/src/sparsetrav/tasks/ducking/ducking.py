@@ -386,6 +386,20 @@ class DuckingTask(Task):
         """(N, 2): goal reached, an obstacle touched (this episode)."""
         return torch.stack([self.reached.double(), self.touched.double()], dim=1)
 
+    def mirror_observation(self, env, group: str, x: torch.Tensor) -> torch.Tensor:
+        """Mirrors (y -> -y): ``command`` and the goal in ``privileged`` get y negated, the
+        height map its columns flipped (:meth:`HeightMap.mirror_flat`), base height and
+        ``critic_state`` (flags) are unchanged."""
+        flip_y = x.new_tensor([1.0, -1.0])
+        if group == "command":
+            return x * flip_y
+        if group == "privileged":
+            return torch.cat([x[:, :2] * flip_y, x[:, 2:3], self.height_map.mirror_flat(x[:, 3:])],
+                             dim=1)
+        if group == "critic_state":
+            return x
+        return super().mirror_observation(env, group, x)
+
     def reward_terms(self) -> list[RewardTerm]:
         w = self.config.rewards
         rate = (goal_tracking, heading, stand_still, overhead_contact)

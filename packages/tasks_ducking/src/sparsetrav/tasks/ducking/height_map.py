@@ -158,6 +158,11 @@ class HeightMap:
         clearance = clearance.clamp(0.0, c.max_clearance)
         return torch.stack([ground, clearance], dim=1).reshape(n, *self.shape)
 
+    def mirror_flat(self, x: torch.Tensor) -> torch.Tensor:
+        """(n, 2·nx·ny) :meth:`flat` maps of the mirrored state (y -> -y): the grid's y
+        points are symmetric about the heading, so point ``iy`` trades with ``ny - 1 - iy``."""
+        return x.reshape(x.shape[0], *self.shape).flip(-1).reshape(x.shape)
+
     def flat(self, backend, base_pos: torch.Tensor, yaw: torch.Tensor) -> torch.Tensor:
         """(N, 2·nx·ny) the map of every env, flattened channel-major (ground first)."""
         return self.compute(backend, base_pos, yaw).reshape(base_pos.shape[0], -1)

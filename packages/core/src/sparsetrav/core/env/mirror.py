@@ -1,0 +1,121 @@
+"""Left/right mirrors of an env's states, actions and observation groups (y -> -y).
+
+The env owns the layout of ``proprio``, ``phase``, the tail of ``privileged``
+(contacts, base velocity, battery, thermal) and the head of ``critic_state``
+(time left, reward at stake); the task mirrors what only it knows through
+:meth:`~sparsetrav.core.env.task.Task.mirror_observation` (``command``, its
+head of ``privileged``, its tail of ``critic_state``, ``aux``). A group neither
+knows (``lidar``) is refused, naming it. Frame conventions: :mod:`sparsetrav.core.sim.mirror`.
+"""
+
+from __future__ import annotations
+
+import torch
+from tensordict import TensorDict
+
+from sparsetrav.core.sim.mirror import (
+    AXIAL,
+    POLAR,
+    QUAT,
+    joint_mirror,
+    mirror_partners,
+    mirror_vectors,
+)
+
+#: groups whose values do not change under the mirror (the phase id)
+INVARIANT_GROUPS = ("phase",)
+
+
+class EnvMirror:
+    """Mirrors of one :class:`~sparsetrav.core.env.vec_env.SparsetravEnv`'s tensors.
+
+    Attributes: joints (:class:`JointMirror` of the robot's J joints, pipeline order),
+    actions (the same restricted to the A action joints), contacts (C,) long, the
+    partner of each contact body (hands then feet).
+    """
+
+    def __init__(self, env) -> None:
+        self.env = env
+        names = env.pipeline.joints.names
+        self.joints = joint_mirror(env.model, names)
+        self.actions = self.joints.subset(env.ids.action_joints)
+        robot = env.robot
+        bodies = list(robot.hand_bodies) + list(robot.foot_bodies)
+        self.contacts = torch.tensor(mirror_partners(bodies))
+        layout = env.backend.layout
+        self.qpos_ids = torch.as_tensor(layout.qpos_index(names))
+        self.dof_ids = torch.as_tensor(layout.dof_index(names))
+        if layout.nq != 7 + len(names) or layout.nv != 6 + len(names):
+            raise ValueError(f"mirror: the model has nq={layout.nq}, nv={layout.nv}; only a "
+                             f"free base and the robot's {len(names)} hinges can be mirrored")
+
+    # -- states and actions -------------------------------------------------------------
+    def qpos(self, qpos: torch.Tensor) -> torch.Tensor:
+        """(n, nq) mirrored positions: base (x, -y, z), quaternion (w, -x, y, -z), joints."""
+        out = qpos.clone()
+        out[:, :3] = mirror_vectors(qpos[:, :3], POLAR)
+        out[:, 3:7] = mirror_vectors(qpos[:, 3:7], QUAT)
+        ids = self.qpos_ids.to(qpos.device)
+        out[:, ids] = self.joints.angles(qpos[:, ids])
+        return out
+
+    def qvel(self, qvel: torch.Tensor) -> torch.Tensor:
+        """(n, nv) mirrored velocities: base linear (world, polar), angular (body, axial),
+        joints."""
+        out = qvel.clone()
+        out[:, :3] = mirror_vectors(qvel[:, :3], POLAR)
+        out[:, 3:6] = mirror_vectors(qvel[:, 3:6], AXIAL)
+        ids = self.dof_ids.to(qvel.device)
+        out[:, ids] = self.joints.angles(qvel[:, ids])
+        return out
+
+    def action(self, actions: torch.Tensor) -> torch.Tensor:
+        """(..., A) the mirrored robot's actions."""
+        return self.actions.angles(actions)
+
+    # -- observation groups ---------------------------------------------------------------
+    def proprio(self, x: torch.Tensor) -> torch.Tensor:
+        """(n, L·(3A + 6)) history of frames [q_rel, qd, gyro, gravity, last action]."""
+        a = self.actions.perm.numel()
+        frames = x.reshape(x.shape[0], -1, 3 * a + 6)
+        q, qd, gyro, grav, act = frames.split([a, a, 3, 3, a], dim=-1)
+        out = torch.cat([self.actions.angles(q), self.actions.angles(qd),
+                         mirror_vectors(gyro, AXIAL), mirror_vectors(grav, POLAR),
+                         self.actions.angles(act)], dim=-1)
+        return out.reshape(x.shape)
+
+    def privileged(self, x: torch.Tensor) -> torch.Tensor:
+        """(n, P + C + 6 + 1 + J): the task's part, contacts, base qvel[:6], battery, thermal."""
+        c, j = self.contacts.numel(), self.joints.perm.numel()
+        p = x.shape[1] - (c + 6 + 1 + j)
+        task, contacts, lin, ang, volt, heat = x.split([p, c, 3, 3, 1, j], dim=1)
+        return torch.cat([self._task("privileged", task), contacts[:, self.contacts.to(x.device)],
+                          mirror_vectors(lin, POLAR), mirror_vectors(ang, AXIAL), volt,
+                          self.joints.scalars(heat)], dim=1)
+
+    def critic_state(self, x: torch.Tensor) -> torch.Tensor:
+        """(n, 2 + C): time left and reward at stake (invariant), then the task's part."""
+        head, tail = x[:, :2], x[:, 2:]
+        return torch.cat([head, self._task("critic_state", tail)], dim=1) if tail.shape[1] else x
+
+    def group(self, name: str, x: torch.Tensor) -> torch.Tensor:
+        """The mirror of observation group ``name`` (n, D)."""
+        if name in INVARIANT_GROUPS:
+            return x
+        own = {"proprio": self.proprio, "privileged": self.privileged,
+               "critic_state": self.critic_state}
+        if name in own:
+            return own[name](x)
+        return self._task(name, x)
+
+    def observations(self, obs: TensorDict) -> TensorDict:
+        """Every group of ``obs`` mirrored (same keys and batch size)."""
+        return TensorDict({k: self.group(k, v) for k, v in obs.items()},
+                          batch_size=obs.batch_size, device=obs.device)
+
+    def _task(self, group: str, x: torch.Tensor) -> torch.Tensor:
+        out = self.env.task.mirror_observation(self.env, group, x)
+        if out.shape != x.shape:
+            raise ValueError(f"task {self.env.task.name!r}: mirror of {group!r} has shape "
+                             f"{tuple(out.shape)}, not {tuple(x.shape)}")
+        return out
