@@ -55,9 +55,12 @@ def test_withdrawal_counts_only_rows_the_effects_acted_on():
     joint = np.repeat([0, 1], t.size)
     start = np.concatenate([slow, slow])
     now = np.concatenate([0.1 * rng.standard_normal(t.size), slow])  # row 1 untouched
+    joint, start, now = (np.concatenate([joint, np.full(t.size, 2)]),
+                         np.concatenate([start, slow]), np.concatenate([now, 1.5 * slow]))
     st = ChannelState(channel=_Chan(joint), folds=np.zeros(joint.size, int),
                       start_residual=start,
                       fit=Fit(values={}, residual=now, jacobian=np.zeros((joint.size, 1)),
                               fold_sse=np.zeros(1), fold_residual=now))
     rows = _moved_rows(st)
     assert rows[joint == 0].all() and not rows[joint == 1].any()
+    assert rows[joint == 2].all()  # made worse: acted on too

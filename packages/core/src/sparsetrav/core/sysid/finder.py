@@ -34,7 +34,7 @@ BOOTSTRAP_DRAWS = 200
 BLOCK_S = 1.0
 MAX_EFFECTS = 4
 CONFIDENT_GAIN = 0.9  # a channel left structured keeps its names only above this total gain
-MOVED_SHARE = 0.1  # a row counts as acted on when the fit lowers its SSE by this share
+MOVED_SHARE = 0.1  # a row counts as acted on when the fit changes its SSE by this share
 
 
 @dataclass
@@ -251,7 +251,7 @@ def for_structure(channel: Channel, residual: np.ndarray) -> np.ndarray:
 
 def _moved_rows(st: ChannelState) -> np.ndarray:
     """Rows whose structure counts against the channel's names: those the accepted
-    effects act on, i.e. whose sum of squares the fit lowered by MOVED_SHARE or more.
+    effects act on, i.e. whose sum of squares the fit changed by MOVED_SHARE or more.
 
     Structure in a row they leave as it was (the edge statistics under a range bias,
     the waist yaw under a zero offset, a joint the baseline misfits anyway) is
@@ -262,7 +262,9 @@ def _moved_rows(st: ChannelState) -> np.ndarray:
     joint = st.channel.joint
     start = np.bincount(joint - joint.min(), weights=st.start_residual ** 2)
     now = np.bincount(joint - joint.min(), weights=st.fit.residual ** 2)
-    acted = now <= (1.0 - MOVED_SHARE) * start
+    # Lowered or raised: a row the fit made worse is one it acts on too (a scalar
+    # torque scale fitted to one knee's error moved the hips the other way).
+    acted = np.abs(now - start) >= MOVED_SHARE * start
     return acted[joint - joint.min()]
 
 
