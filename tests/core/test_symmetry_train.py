@@ -94,3 +94,22 @@ def test_ppo_config_is_untouched_by_symmetry():
     assert TrainConfig(symmetry=ON).rsl_rl()["algorithm"]["class_name"] == "PPO"
     assert TrainConfig(symmetry=ON, ppo=PPOConfig(clip_param=0.1)).rsl_rl()[
         "algorithm"]["clip_param"] == 0.1
+
+
+@pytest.mark.parametrize("task", ["ducking", "jump_up"])
+def test_presets_with_symmetry_mirror_every_group_they_emit(task):
+    import pathlib
+
+    from sparsetrav.core.learn.train_config import load_train_config
+
+    presets = pathlib.Path(__file__).resolve().parents[2] / "configs" / "train"
+    cfg = load_train_config(presets / f"{task}.yaml", task)
+    assert cfg.symmetry.enabled
+    assert "symmetry_cfg" in cfg.rsl_rl()["algorithm"]
+    env = make_env(task, 2, [*cfg.env_overrides_for_make_env(), "task.terrain_variants=2"])
+    obs = env.get_observations()
+    assert "critic_state" in obs.keys()  # noqa: SIM118 - TensorDict membership
+    check_env(env)
+    twice = env.mirror.observations(env.mirror.observations(obs))
+    for key in sorted(obs.keys()):  # iterating a TensorDict yields rows
+        assert torch.equal(twice[key], obs[key]), key
