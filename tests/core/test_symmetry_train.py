@@ -12,6 +12,7 @@ import torch
 from sparsetrav.core.config import load_yaml, save_yaml
 from sparsetrav.core.env import Task, TaskConfig
 from sparsetrav.core.env.factory import make_env
+from sparsetrav.core.env.mirror import EnvMirror
 from sparsetrav.core.learn.bounded_ppo import BoundedStdPPO
 from sparsetrav.core.learn.exploration import ExplorationConfig
 from sparsetrav.core.learn.symmetry import AUGMENTATION, SymmetryConfig, augment, check_env
@@ -72,6 +73,10 @@ def test_augment_appends_mirrors_in_rsl_rl_shapes(ducking_cfg):
     assert torch.equal(out_acts[:4], acts)
     assert torch.equal(out_acts[4:], env.mirror.action(acts))
     assert augment(env, None, acts)[0] is None and augment(env, obs, None)[1] is None
+    # Actions mirror linearly only about a symmetric nominal pose.
+    env.action_offset[env.ids.action_joints[0]] += 0.1
+    with pytest.raises(ValueError, match=r"action offset is 0\.1 rad from its own mirror"):
+        EnvMirror(env)
 
 
 def test_bounded_ppo_trains_two_iterations_with_symmetry(ducking_cfg, tmp_path):

@@ -24,6 +24,10 @@ from sparsetrav.core.sim.mirror import (
 
 #: groups whose values do not change under the mirror (the phase id)
 INVARIANT_GROUPS = ("phase",)
+#: [rad] how far from its own mirror the default pose and the action offset may be: actions
+#: and q_rel mirror linearly only about a symmetric pose (the ladder tasks' nominal hang,
+#: solved on the CAD, is 1.3e-4 rad from symmetric)
+POSE_TOL = 1e-2
 
 
 class EnvMirror:
@@ -45,6 +49,12 @@ class EnvMirror:
         layout = env.backend.layout
         self.qpos_ids = torch.as_tensor(layout.qpos_index(names))
         self.dof_ids = torch.as_tensor(layout.dof_index(names))
+        for label, pose in (("default pose", env.pipeline.joints.default_pos),
+                            ("action offset", env.action_offset)):
+            err = float((self.joints.angles(pose) - pose).abs().max())
+            if err > POSE_TOL:
+                raise ValueError(f"mirror: the {label} is {err:.3g} rad from its own mirror "
+                                 f"(> {POSE_TOL}); actions cannot be mirrored about it")
         if layout.nq != 7 + len(names) or layout.nv != 6 + len(names):
             raise ValueError(f"mirror: the model has nq={layout.nq}, nv={layout.nv}; only a "
                              f"free base and the robot's {len(names)} hinges can be mirrored")
