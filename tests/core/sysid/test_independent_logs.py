@@ -55,6 +55,8 @@ def check_case(name: str, summary: dict) -> None:
         assert set(case.channels) <= flagged, f"{name}: not flagged ({summary['unexplained']})"
         return
     assert set(named) == set(case.expect), f"{name}: named {named}, hidden {sorted(case.expect)}"
+    if not case.expect:  # a clean log: no name and no flag
+        assert summary.get("unexplained", []) == [], f"{name}: flagged {summary['unexplained']}"
     for eff in summary["effects"]:
         bad = _within(eff["name"], eff["params"], eff["intervals"], case.expect[eff["name"]])
         assert not bad, f"{name}: {bad}"
