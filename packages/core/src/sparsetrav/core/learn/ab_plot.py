@@ -18,6 +18,8 @@ import json
 import math
 import pathlib
 
+from sparsetrav.core.learn.plots import save_figure
+
 NOT_FAILURES = ("termination/time_out", "termination/success")
 
 
@@ -96,12 +98,7 @@ def plot_ab(runs: dict[str, list[dict]], path: pathlib.Path, title: str) -> path
         ax.grid(alpha=0.3)
     axes[0].legend(fontsize=8)
     axes[-1].set_xlabel("env steps since the common start [M]")
-    fig.suptitle(title)
-    fig.tight_layout()
-    path = pathlib.Path(path)
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
-    return path
+    return save_figure(fig, title, path)
 
 
 def main(argv: list[str] | None = None) -> int:

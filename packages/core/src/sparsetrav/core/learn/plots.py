@@ -23,7 +23,7 @@ def plot_curve(rows: list[dict], path: pathlib.Path, title: str) -> pathlib.Path
         ax.grid(alpha=0.3)
     for ax in axes[1]:
         ax.set_xlabel("env steps [M]")
-    return _save(fig, title, path)
+    return save_figure(fig, title, path)
 
 
 def plot_terms(rows: list[dict], path: pathlib.Path, title: str) -> pathlib.Path | None:
@@ -52,10 +52,11 @@ def plot_terms(rows: list[dict], path: pathlib.Path, title: str) -> pathlib.Path
     axes[2].set_ylabel("mean action std (policy noise)")
     axes[2].set_xlabel("iteration")
     axes[2].grid(alpha=0.3)
-    return _save(fig, title, path)
+    return save_figure(fig, title, path)
 
 
-def _save(fig, title: str, path: pathlib.Path) -> pathlib.Path:
+def save_figure(fig, title: str, path: pathlib.Path) -> pathlib.Path:
+    """Title, tight layout, write ``path`` at 100 dpi, close the figure; returns ``path``."""
     import matplotlib.pyplot as plt
 
     fig.suptitle(title)
