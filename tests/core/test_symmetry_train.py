@@ -40,6 +40,16 @@ def test_on_passes_rsl_rl_symmetry_cfg(tmp_path):
         SymmetryConfig(enabled=True, use_data_augmentation=False)
 
 
+def test_a_resume_may_turn_symmetry_on(tmp_path):
+    from sparsetrav.core.config import ConfigError
+    from sparsetrav.core.learn.teacher import apply_resume_overrides
+
+    cfg = apply_resume_overrides(TrainConfig(), ("symmetry.enabled=true",), tmp_path)
+    assert cfg.symmetry.enabled and "symmetry_cfg" in cfg.rsl_rl()["algorithm"]
+    with pytest.raises(ConfigError, match="symmetry"):
+        apply_resume_overrides(TrainConfig(), ("num_envs=8",), tmp_path)
+
+
 class _NoMirror(Task):
     name = "no_mirror"
 

@@ -26,7 +26,8 @@ from sparsetrav.core.plugins import PluginError
               help="env.<EnvConfig key> (env.sim.nthread=1), task.<task config key> "
                    "(task.episode_length_s=8) or a TrainConfig field (ppo.learning_rate=3e-4). "
                    "Repeatable. With "
-                   "--resume, only ppo.* fields (e.g. a new learning rate).")
+                   "--resume, only ppo.*, exploration.* and symmetry.* fields (e.g. a new "
+                   "learning rate).")
 @click.option("--model-extension", type=click.Path(dir_okay=False, path_type=pathlib.Path),
               default=None, help="A `sparsetrav sysid` fitted.yaml applied to the simulator.")
 @click.option("--config", "config_path", type=click.Path(exists=True, dir_okay=False,

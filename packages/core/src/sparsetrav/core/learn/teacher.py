@@ -101,20 +101,21 @@ def train_teacher(cfg: TrainConfig, runs_root: pathlib.Path = pathlib.Path("runs
             finish(info)
 
 
-# TrainConfig sections a resume may change: PPO settings and the std bounds.
-RESUMABLE = ("ppo.", "exploration.")
+# TrainConfig sections a resume may change: PPO settings, the std bounds and the symmetry
+# augmentation (none changes what the networks see).
+RESUMABLE = ("ppo.", "exploration.", "symmetry.")
 
 
 def apply_resume_overrides(cfg: TrainConfig, overrides: tuple[str, ...],
                            run_dir: pathlib.Path) -> TrainConfig:
-    """``cfg`` with ``ppo.*`` and ``exploration.*`` overrides applied (neither changes what
-    the checkpoint's networks see); any other field is refused, naming it."""
+    """``cfg`` with ``ppo.*``, ``exploration.*`` and ``symmetry.*`` overrides applied (none
+    changes what the checkpoint's networks see); any other field is refused, naming it."""
     others = [o for o in overrides if not o.strip().startswith(RESUMABLE)]
     if others:
         raise ConfigError(others[0].partition("=")[0].strip(),
-                          "only ppo.* and exploration.* fields may change on --resume (the "
-                          "checkpoint's networks and env state were built from the rest); start "
-                          f"a new run, or edit {run_dir / 'config.yaml'} knowingly")
+                          "only ppo.*, exploration.* and symmetry.* fields may change on --resume "
+                          "(the checkpoint's networks and env state were built from the rest); "
+                          f"start a new run, or edit {run_dir / 'config.yaml'} knowingly")
     return apply_overrides(cfg, overrides) if overrides else cfg
 
 
