@@ -323,6 +323,7 @@ class SparsetravEnv(VecEnv):
         self.history.push(self._proprio())
         p = self.pipeline
         contacts = (self.body_contact_force[:, self.ids.contact_bodies] > 1.0).float()
+        # EnvMirror (core.env.mirror) mirrors this layout part by part: keep them in step.
         privileged = torch.cat([
             self.task.privileged(self).float(), contacts, self.backend.qvel[:, :6].float(),
             p.voltage[:, None].float() / p.config.battery.v_nom, p.thermal.float()], dim=1)
