@@ -5,7 +5,6 @@
 # from requirements-dev.in; `make test-latest` runs the suite on the newest versions the
 # ranges allow (a scratch venv, not CI).
 
-SHELL  := /bin/bash
 PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
@@ -63,8 +62,8 @@ test-latest:
 	$(PYTHON) -m venv $(LATEST)
 	$(LATEST)/bin/python -m pip install --quiet --upgrade "pip>=24"
 	$(LATEST)/bin/python -m pip install --quiet --upgrade --upgrade-strategy eager -r requirements-dev.in
-	@echo "newer than the lock:"; $(LATEST)/bin/python -m pip freeze --exclude-editable \
-	  | sed 's/+[a-z0-9.]*$$//' | sort | comm -13 <(grep -v '^#' requirements.lock | sort) - || true
+	@echo "versions other than the lock's (lock -> newest allowed):"
+	$(LATEST)/bin/python scripts/lock_requirements.py --diff --out requirements.lock
 	SPARSETRAV_LOCK_CHECK=0 SPARSETRAV_REQUIRE_WARP=1 WARP_CACHE_PATH=$(CURDIR)/$(LATEST)/warp-cache \
 	  $(LATEST)/bin/python -m pytest -q -rs -m 'not benchmark'
 

@@ -8,6 +8,9 @@ label such as torch's ``+cpu`` is dropped: ``torch==2.13.0`` matches the machine
 and is what pip resolves on a machine without the PyTorch index.
 
 Usage: python scripts/lock_requirements.py [--inputs requirements-dev.in] [--out requirements.lock]
+       python scripts/lock_requirements.py --diff [--out requirements.lock]
+(``--diff``: which installed versions of this interpreter differ from the lock; what
+``make test-latest`` prints.)
 """
 
 from __future__ import annotations
@@ -54,11 +57,31 @@ def pins(items: list[dict]) -> list[str]:
     return sorted(set(lines))
 
 
+def installed_vs_lock(lock: pathlib.Path) -> list[str]:
+    """``name: lock -> installed`` for every locked package installed at another version."""
+    from importlib.metadata import distributions
+
+    pins = {}
+    for line in lock.read_text().splitlines():
+        name, sep, version = line.split("#", 1)[0].strip().partition("==")
+        if sep:
+            pins[normalize(name)] = version
+    have = {normalize(d.metadata["Name"]): d.version.split("+", 1)[0] for d in distributions()}
+    return [f"{name}: {want} -> {have.get(name, 'not installed')}"
+            for name, want in sorted(pins.items()) if have.get(name) != want]
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--inputs", type=pathlib.Path, default=pathlib.Path("requirements-dev.in"))
     ap.add_argument("--out", type=pathlib.Path, default=pathlib.Path("requirements.lock"))
+    ap.add_argument("--diff", action="store_true",
+                    help="print the installed versions that differ from --out's pins")
     args = ap.parse_args(argv)
+    if args.diff:
+        changed = installed_vs_lock(args.out)
+        print("\n".join(changed) if changed else f"every package as {args.out} pins it")
+        return 0
     lines = pins(resolve(args.inputs))
     head = HEADER.format(py=platform.python_version(),
                          plat=f"{platform.system().lower()}-{platform.machine()}")

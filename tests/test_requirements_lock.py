@@ -126,3 +126,19 @@ def test_installed_environment_matches_the_lock():
     lines = drift(parse_lock(LOCK.read_text()), installed_versions())
     assert not lines, "environment differs from requirements.lock; " + FIX + ":\n" + \
         "\n".join(lines)
+
+
+def test_lock_script_diff_names_what_differs(tmp_path):
+    # `make test-latest` prints this: the installed versions that differ from a lock.
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("lock_requirements",
+                                                  ROOT / "scripts" / "lock_requirements.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    lock = tmp_path / "requirements.lock"
+    pins = parse_lock(LOCK.read_text())
+    lock.write_text(f"# header\npytest=={pins['pytest']}\nnumpy==1.0.0\nno-such-dist==1.0\n")
+    have = installed_versions()
+    assert mod.installed_vs_lock(lock) == ["no-such-dist: 1.0 -> not installed",
+                                           f"numpy: 1.0.0 -> {have['numpy']}"]
