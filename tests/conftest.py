@@ -38,4 +38,5 @@ def pytest_sessionstart(session: pytest.Session) -> None:
         raise pytest.UsageError(
             "SPARSETRAV_REQUIRE_WARP=1: the warp extra installs mujoco-warp on this platform, "
             f"but `import mujoco_warp` failed ({type(exc).__name__}: {exc}); run "
-            "`pip install -e 'packages/core[warp]'` (`make test` installs it from requirements.lock)") from exc
+            "`pip install -e 'packages/core[warp]'` (`make test` installs it from "
+            "requirements.lock)") from exc
