@@ -9,7 +9,7 @@ from rsl_rl.storage import RolloutStorage
 from tensordict import TensorDict
 
 from sparsetrav.core.learn.distill import PhaseDistillation, PhaseTeacher, load_phase_teacher
-from sparsetrav.core.learn.distill.phase_teachers import first_bar_goal_command
+from sparsetrav.tasks.brachiation.contract import first_bar_goal_command
 
 
 class Constant(torch.nn.Module):

@@ -41,7 +41,7 @@ from sparsetrav.core.env.vec_env import SparsetravEnv
 from sparsetrav.core.evaluate.binomial import METHOD, clopper_pearson
 from sparsetrav.core.evaluate.profile import ValidationProfile
 from sparsetrav.core.evaluate.suite import run_first_episodes
-from sparsetrav.core.evaluate.teacher_scoring import SUCCESS_DEFINITIONS, FirstEpisodeRecorder
+from sparsetrav.core.evaluate.teacher_scoring import FirstEpisodeRecorder, task_success
 from sparsetrav.core.plugins import Registry, get_registry
 
 DEFAULT_LEVELS = (0.0, 0.25, 0.5, 0.75, 1.0)
@@ -141,10 +141,8 @@ def run_levels(run_dir: pathlib.Path | str, cfg: LevelsConfig, out_dir: pathlib.
         raise FileNotFoundError(f"{run_dir}: no model_<it>.pt")
     train = load_yaml(TrainConfig, run_dir / "config.yaml")
     task, trained = train.task, train.env_overrides_for_make_env()
-    if task not in SUCCESS_DEFINITIONS:
-        raise ValueError(f"levels: task {task!r} has no teacher success rule; the suite scores "
-                         f"{sorted(SUCCESS_DEFINITIONS)}")
     registry = registry or get_registry()
+    success = task_success(task, registry)
     say = progress or (lambda _msg: None)
     torch.set_num_threads(1)  # a policy MLP forward; the threads go to the simulation
     rows = []
@@ -159,7 +157,7 @@ def run_levels(run_dir: pathlib.Path | str, cfg: LevelsConfig, out_dir: pathlib.
         rows.append({"level": 1.0, "profile": "validation", **run_level(env, run_dir, task)})
         say(_line(task, rows[-1]))
     results = {"task": task, "checkpoint": str(checkpoint), "run": str(run_dir),
-               "success": SUCCESS_DEFINITIONS[task], "ci_method": METHOD,
+               "success": success.description, "ci_method": METHOD,
                "actions": "mean", "episodes_per_level": cfg.episodes, "seed": cfg.seed,
                "overrides": [*trained, *cfg.overrides], "levels": rows}
     results["files"] = write_levels_report(results, pathlib.Path(out_dir))

@@ -1,25 +1,13 @@
-"""Success and termination of a standalone teacher's first episodes, by the suite's rules.
+"""Success and termination of a standalone task's first episodes, by the task's own rule.
 
-A teacher task (jump-up, brachiate, jump-down, ducking) is scored with the
-sim-to-sim suite's own scorers (:mod:`~sparsetrav.core.evaluate.scoring`), so
-a teacher's rate and the suite's tables mean the same thing:
-
-* ``jump_up`` — **Up**: hanging (``contacts.hanging``) ``UP_HOLD_S`` in a row
-  (:class:`TraverseScorer` in the traverse's jump-up phase).
-* ``brachiate`` — **Brach**: the goal reached while hanging with a hook on the
-  goal bar (``Brachiate.at_goal_hanging``, latched in the task's ``reached``):
-  the traverse's jump-down trigger. The standalone episode starts hanging, so
-  the suite's prerequisite Up is given.
-* ``jump_down`` — **Down**: after the trigger, landed upright with the hooks
-  free (``landed_upright``) ``DOWN_HOLD_S`` in a row. Up and Brach are given
-  (the episode starts hanging at the bar the traverse would have reached).
-* ``ducking`` — the suite's ducking success: goal reached (``reached``) and no
-  upper-body obstacle contact in the whole episode (``touched``)
-  (:class:`DuckingScorer`).
-
-These latch on the step the event happens; a fall afterwards does not undo
-them (as in the suite). The env's own success, which drives the curriculum
-and counts only episodes that do not end in a failure, is kept beside them.
+A task declares its first-episode success in its spec (``TaskSpec.success``, a
+:class:`~sparsetrav.core.plugins.TeacherSuccess`: a scorer and a one-line
+description); the ladder and ducking tasks score with the sim-to-sim suite's own
+scorers (:mod:`~sparsetrav.core.evaluate.scoring`), so a teacher's rate and the
+suite's tables mean the same thing. Successes latch on the step the event
+happens; a fall afterwards does not undo them (as in the suite). The env's own
+success, which drives the curriculum and counts only episodes that do not end in
+a failure, is kept beside them.
 
 Terminations: each first episode ends in exactly one kind, the first of the
 task's failure terminations (in the task's order) true on its last step, else
@@ -33,64 +21,20 @@ from collections.abc import Callable
 
 import torch
 
-from sparsetrav.core.evaluate.scoring import DuckingScorer, TraverseScorer
-
-JUMP_UP, BRACHIATE, JUMP_DOWN = 0, 1, 2  # the traverse's phase indices
-
-SUCCESS_DEFINITIONS = {
-    "jump_up": "Up: hanging (both hooks at a bar and loaded, feet free) 0.5 s in a row",
-    "brachiate": "Brach: goal bar reached while hanging, a hook on the goal bar",
-    "jump_down": "Down: after the trigger, landed upright with the hooks free 0.5 s in a row",
-    "ducking": "goal reached with no upper-body obstacle contact in the episode",
-}
+from sparsetrav.core.plugins import Registry, TeacherSuccess, get_registry
+from sparsetrav.core.plugins.task_contract import tasks_declaring
 
 
-class _LadderPhase:
-    """One traverse phase of :class:`TraverseScorer`, the earlier phases' events given."""
-
-    def __init__(self, env, event: str) -> None:
-        self.event = event
-        self.scorer = TraverseScorer(env.num_envs, env.dt, down_phase=JUMP_DOWN)
-        # -1 = never; step 0 = "had happened before the episode began".
-        if event in ("brach", "down"):
-            self.scorer.up_step.fill_(0)
-        if event == "down":
-            self.scorer.brach_step.fill_(0)
-
-    def update(self, env, active: torch.Tensor) -> None:
-        task = env.task
-        n = env.num_envs
-        if self.event == "up":
-            phase = torch.full((n,), JUMP_UP, dtype=torch.long)
-        elif self.event == "brach":
-            phase = torch.where(task.reached, JUMP_DOWN, BRACHIATE)
-        else:
-            phase = torch.where(task.goal.trigger, JUMP_DOWN, BRACHIATE)
-        landed = (task.landed_upright(env) if self.event == "down"
-                  else torch.zeros(n, dtype=torch.bool))
-        self.scorer.update(phase, task.contacts.hanging, landed, active)
-
-    def success(self) -> torch.Tensor:
-        return getattr(self.scorer.outcome(), self.event).clone()
-
-
-class _Ducking:
-    def __init__(self, env) -> None:
-        self.scorer = DuckingScorer(env.num_envs)
-
-    def update(self, env, active: torch.Tensor) -> None:
-        self.scorer.update(env.task.reached, env.task.touched, active)
-
-    def success(self) -> torch.Tensor:
-        return self.scorer.success()
-
-
-SCORERS: dict[str, Callable] = {
-    "jump_up": lambda env: _LadderPhase(env, "up"),
-    "brachiate": lambda env: _LadderPhase(env, "brach"),
-    "jump_down": lambda env: _LadderPhase(env, "down"),
-    "ducking": _Ducking,
-}
+def task_success(name: str, registry: Registry | None = None) -> TeacherSuccess:
+    """The registered task's first-episode success rule; ValueError naming the task and
+    the tasks that have one if it declares none."""
+    registry = registry or get_registry()
+    spec = registry.get("task", name)
+    if spec.success is None:
+        scored = [s.name for s in tasks_declaring(registry, "success")]
+        raise ValueError(f"task {name!r} has no teacher success rule (TaskSpec.success); "
+                         f"the levels suite scores {scored}")
+    return spec.success
 
 
 def _after(obj, name: str, then: Callable) -> None:
@@ -113,12 +57,8 @@ class FirstEpisodeRecorder:
     """
 
     def __init__(self, env) -> None:
-        name = env.task.name
-        if name not in SCORERS:
-            raise ValueError(f"task {name!r} has no teacher success rule; the levels suite "
-                             f"scores {sorted(SCORERS)}")
         n = env.num_envs
-        self.scorer = SCORERS[name](env)
+        self.scorer = task_success(env.task.name, getattr(env, "registry", None)).scorer(env)
         self.active = torch.ones(n, dtype=torch.bool)
         self.failure_names: list[str] = []
         self._failures: dict[str, torch.Tensor] = {}

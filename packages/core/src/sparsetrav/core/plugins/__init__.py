@@ -36,11 +36,18 @@ from sparsetrav.core.plugins.specs import (
     TaskSpec,
     TerrainSpec,
 )
+from sparsetrav.core.plugins.task_contract import (
+    EpisodeScorer,
+    ObsAdapter,
+    StudentRecipe,
+    TeacherSuccess,
+)
 
 __all__ = [
     "ENTRY_POINT_GROUP", "HOOK_KINDS", "SPEC_TYPES", "ActuatorModelSpec",
-    "DuplicateRegistrationError", "EffectSpec", "EncoderSpec", "HardwareSpec",
-    "LoadError", "PluginError", "Provider", "Registration", "Registry", "RobotSpec",
-    "SensorSpec", "Spec", "TaskSpec", "TerrainSpec", "UnknownPluginError", "get_registry",
+    "DuplicateRegistrationError", "EffectSpec", "EncoderSpec", "EpisodeScorer", "HardwareSpec",
+    "LoadError", "ObsAdapter", "PluginError", "Provider", "Registration", "Registry",
+    "RobotSpec", "SensorSpec", "Spec", "StudentRecipe", "TaskSpec", "TeacherSuccess",
+    "TerrainSpec", "UnknownPluginError", "get_registry",
     "hookimpl", "hookspec", "reset_registry",
 ]

@@ -14,6 +14,8 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any, ClassVar
 
+from sparsetrav.core.plugins.task_contract import StudentRecipe, TeacherSuccess
+
 
 @dataclass(frozen=True)
 class Spec:
@@ -114,9 +116,18 @@ class EncoderSpec(Spec):
 
 @dataclass(frozen=True)
 class TaskSpec(Spec):
-    """A task: scene builder, observations, rewards, terminations, commands, curriculum."""
+    """A task: scene builder, observations, rewards, terminations, commands, curriculum.
+
+    ``success``: what a success of the task's first episode is (the levels suite and
+    the teacher scoring; ``None``: they refuse the task by name). ``student``: how the
+    task is distilled from teachers (``None``: it is not a student task).
+    See :mod:`sparsetrav.core.plugins.task_contract`.
+    """
 
     KIND: ClassVar[str] = "task"
+
+    success: TeacherSuccess | None = None
+    student: StudentRecipe | None = None
 
 
 @dataclass(frozen=True)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from sparsetrav.core.plugins import TaskSpec, TerrainSpec, hookimpl
+from sparsetrav.tasks.ducking.contract import DUCKING_STUDENT, DUCKING_SUCCESS
 from sparsetrav.tasks.ducking.ducking import DuckingConfig, DuckingTask
 from sparsetrav.tasks.ducking.terrain.overhead_bars import OverheadBarsConfig, OverheadBarsTerrain
 
@@ -29,5 +30,7 @@ def register_tasks() -> list[TaskSpec]:
                     "(height-map teacher with an upward clearance channel)",
             config=DuckingConfig,
             factory=DuckingTask,
+            success=DUCKING_SUCCESS,
+            student=DUCKING_STUDENT,
         )
     ]

@@ -5,17 +5,10 @@
 ``MLPModel`` on the student env's observations; :class:`PhaseTeacher` asks,
 per env and step, the teacher of that env's current phase (``obs["phase"]``).
 
-Matching the traverse env to the phase teachers: every ladder task (jump_up,
-brachiate, jump_down, traverse) emits the same groups with the same layout —
-proprio (300), command (3: goal xy in the base yaw frame, trigger) and
-privileged (99: 8 bar slots x 8, contacts, base velocity, voltage, thermal) —
-so widths always match. Semantics differ in one place: the jump-up teacher was
-trained with its goal on the *first* bar, while the traverse's command points
-at the final goal bar from the start. :func:`first_bar_goal_command` rebuilds
-the jump-up teacher's command from the traverse's own privileged group (bar
-slot 0 = first bar), so the teacher sees what it was trained on. Brachiate
-(goal bar, trigger 0) and jump-down (the bar hung from, which in the traverse
-is the goal bar, trigger 1) read the traverse command unchanged.
+Matching a student task to its phase teachers is the task's declaration
+(``TaskSpec.student``, a :class:`~sparsetrav.core.plugins.StudentRecipe`): the teacher
+task of each phase and, where the student's observations mean something else than a
+teacher was trained on, the adapter that rebuilds that teacher's input.
 
 Teachers' actions are labels in the *student's* action space: a teacher whose
 run recorded another zero-action pose (``action_space.json``; jump-up stands,
@@ -38,33 +31,16 @@ from sparsetrav.core.config import load_yaml
 from sparsetrav.core.learn.action_space import ActionSpace
 from sparsetrav.core.learn.teacher import latest_checkpoint
 from sparsetrav.core.learn.train_config import TrainConfig
-
-ObsAdapter = Callable[[TensorDict], TensorDict]
-
-BAR_SLOT = 8
-"""Privileged numbers per ladder bar slot: endpoints (2 x 3) relative to the base in its
-yaw frame, radius, valid (``LadderScene.bar_observation``)."""
+from sparsetrav.core.plugins import ObsAdapter, Registry, StudentRecipe, get_registry
 
 
 class TeacherMismatchError(ValueError):
     """A teacher run that cannot drive the student env (names the phase and the widths)."""
 
 
-def first_bar_goal_command(obs: TensorDict) -> TensorDict:
-    """The jump-up teacher's command on ladder observations: goal = centre (x, y) of bar
-    slot 0 (the first bar) in the base yaw frame, trigger 0. Other groups are shared."""
-    ends = obs["privileged"][:, : 2 * 3].view(-1, 2, 3)
-    command = torch.zeros_like(obs["command"])
-    command[:, :2] = ends[:, :, :2].mean(dim=1)
-    out = obs.copy()
-    out["command"] = command
-    return out
-
-
-#: (student task, phase) -> how that phase's teacher input is built from the task's obs.
-TEACHER_INPUTS: dict[tuple[str, str], ObsAdapter] = {
-    ("traverse", "jump_up"): first_bar_goal_command,
-}
+def student_recipe(task: str, registry: Registry | None = None) -> StudentRecipe | None:
+    """The registered task's distillation recipe (``TaskSpec.student``), or None."""
+    return (registry or get_registry()).get("task", task).student
 
 
 def _widths(obs: TensorDict, groups: Sequence[str]) -> str:
@@ -172,8 +148,13 @@ class PhaseTeacher(nn.Module):
 
 def load_phase_teacher(teachers: Mapping[str, str | pathlib.Path], task: str,
                        phases: Sequence[str], obs: TensorDict, num_actions: int,
-                       student_space: ActionSpace | None = None) -> PhaseTeacher:
+                       student_space: ActionSpace | None = None,
+                       recipe: StudentRecipe | None = None) -> PhaseTeacher:
     """One teacher per phase of ``task``, in phase-id order.
+
+    ``recipe``: the student task's :class:`StudentRecipe` (default: the registered
+    task's); each phase's run must have been trained on its teacher task (without a
+    recipe: the phase's name, or the task's for a single-phase task).
 
     ``student_space``: the student env's action space; teachers that recorded a
     different one get an action map into it (runs without ``action_space.json``
@@ -194,10 +175,18 @@ def load_phase_teacher(teachers: Mapping[str, str | pathlib.Path], task: str,
             f"{'; ' if missing else ''}unknown {unknown}" if unknown else "")
         raise ValueError(f"task {task!r} needs one teacher per phase: "
                          f"{' '.join(f'--teacher {p}=RUN' for p in want)} ({detail})")
+    if recipe is None:
+        recipe = student_recipe(task)
+    if recipe is not None and len(recipe.teachers) != len(names):
+        raise ValueError(f"task {task!r} declares {len(recipe.teachers)} teacher tasks "
+                         f"(StudentRecipe.teachers={recipe.teachers}) for its {len(names)} "
+                         f"phases {names}: declare one per phase")
+    inputs = {} if recipe is None else recipe.teacher_inputs
     models, adapters, maps = [], [], []
-    for p in names:
-        adapter = TEACHER_INPUTS.get((task, p))
-        expect = p if len(names) > 1 else task
+    for i, p in enumerate(names):
+        adapter = inputs.get(p)
+        expect = (recipe.teachers[i] if recipe is not None
+                  else p if len(names) > 1 else task)
         models.append(load_teacher(given[p], obs, num_actions, p, adapter, expect_task=expect))
         adapters.append(adapter)
         space = ActionSpace.load(pathlib.Path(given[p]))
