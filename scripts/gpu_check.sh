@@ -36,4 +36,7 @@ fi
 if command -v nvidia-smi >/dev/null 2>&1; then
   nvidia-smi --query-gpu=name,driver_version,memory.used,memory.total --format=csv,noheader
 fi
-exec "$PY" -m sparsetrav.core.bench.gpu "${args[@]}"
+# The project's choice of parity task and burst checkpoint (core names no task); a later
+# --task / --checkpoint in ARGS replaces them.
+exec "$PY" -m sparsetrav.core.bench.gpu --task brachiate --checkpoint checkpoints/brachiate \
+  "${args[@]}"

@@ -21,12 +21,12 @@ except Exception as exc:  # not installed, or no warp-lang build for this platfo
                 "arm64, Windows x64)", allow_module_level=True)
 
 from sparsetrav.core.bench.gpu.parity import (
-    PARITY,
     REWARD_ATOL,
     REWARD_RTOL,
     SAME_STATE_PIXELS,
-    TERRAIN,
     TRAJECTORY_PIXELS,
+    compared_tasks,
+    parity_of,
 )
 from sparsetrav.core.bench.gpu.parity import differing_pixels as _differing_pixels
 from sparsetrav.core.bench.gpu.parity import lidar_of as _lidar
@@ -64,9 +64,9 @@ STEPS = 100
 # 7.2e-2 jump_up and 5.2e-2 traverse (seed-sensitive: another seed gave 0.28, and
 # traverse episodes that end on one backend only). A misplaced terrain, start or
 # reset ends episodes differently, changes the variants drawn or the lidar frames.
-# PARITY (window, bound) lives in sparsetrav.core.bench.gpu.parity, which the GPU check
-# (scripts/gpu_check.sh) runs on CUDA against the same bounds.
-# Ladder tasks (TERRAIN): four variants on one curriculum level, so the two envs draw
+# Each task declares its (window, bound, terrain) as TaskSpec.backend_parity, which the
+# GPU check (scripts/gpu_check.sh) runs on CUDA against the same bounds.
+# Ladder tasks: four variants on one curriculum level, so the two envs draw
 # different ones (2 and 0, or 0 and 3) and per-world terrain is part of the comparison.
 # Ducking keeps two (its per-world terrain is checked by the ray test): with four, env 1
 # of seed 3 starts with its feet 2 cm inside each other, a box-box contact (see above).
@@ -86,12 +86,18 @@ def _pair(task: str, num_envs: int, *extra: str):
     return cpu, warp
 
 
-@pytest.mark.parametrize("task", list(PARITY))
+def test_every_paper_task_declares_its_backend_parity():
+    # A task that drops its BackendParity silently leaves the parity test and the GPU check.
+    assert {"ducking", "brachiate", "jump_up", "jump_down", "traverse"} <= set(compared_tasks())
+
+
+@pytest.mark.parametrize("task", compared_tasks())
 def test_task_parity_with_cpu_backend_over_100_control_steps(task):
-    window, qpos_tol = PARITY[task]
+    parity = parity_of(task)
+    window, qpos_tol = parity.window, parity.max_dqpos
     # e1r-clean: the training noise model draws per hit, so one grazing ray would
     # desynchronise the shared generator (and every later draw) between backends.
-    cpu, warp = _pair(task, 2, *TERRAIN[task], "task.lidar_sensor=e1r-clean")
+    cpu, warp = _pair(task, 2, *parity.overrides, "task.lidar_sensor=e1r-clean")
     assert isinstance(warp.backend, WarpBackend) and isinstance(cpu.backend, CpuBackend)
     # Same randomization draws went into both backends' per-env fields.
     for name in ("body_mass", "geom_friction", "geom_pos"):
@@ -137,7 +143,7 @@ def test_balance_assist_wrench_matches_cpu_backend_from_the_same_state():
     # set_state and an env reset, both backends must write the same base wrench up to
     # float32 rounding of the inputs (1e-7 m · 1000 N/m, 5e-6 m/s · 150 N·s/m). A stale
     # or misplaced input moves it by newtons (one substep of base motion: ~0.5 N).
-    cpu, warp = _pair("ducking", 2, *TERRAIN["ducking"], "task.lidar=false")
+    cpu, warp = _pair("ducking", 2, *parity_of("ducking").overrides, "task.lidar=false")
     assert cpu.assist.cfg.enabled and warp.assist.cfg.enabled
     base = cpu.ids.base
     gen = torch.Generator().manual_seed(0)
@@ -157,7 +163,7 @@ def test_balance_assist_wrench_matches_cpu_backend_from_the_same_state():
         actions = 0.2 * torch.randn(2, cpu.num_actions, generator=gen)
         cpu.step(actions)
         warp.step(actions)
-        # The same state again for the next wrench (the trajectories may part, see PARITY).
+        # The same state again for the next wrench (the trajectories may part, see above).
         warp.backend.set_state(None, cpu.backend.qpos, cpu.backend.qvel)
     print(f"balance assist: max |wrench_cpu - wrench_warp| {worst:.2e} over {WRENCH_STEPS} steps")
 

@@ -27,6 +27,7 @@ from sparsetrav.core.plugins.registry import (
 from sparsetrav.core.plugins.specs import (
     SPEC_TYPES,
     ActuatorModelSpec,
+    BackendParity,
     EffectSpec,
     EncoderSpec,
     HardwareSpec,
@@ -44,7 +45,7 @@ from sparsetrav.core.plugins.task_contract import (
 )
 
 __all__ = [
-    "ENTRY_POINT_GROUP", "HOOK_KINDS", "SPEC_TYPES", "ActuatorModelSpec",
+    "ENTRY_POINT_GROUP", "HOOK_KINDS", "SPEC_TYPES", "ActuatorModelSpec", "BackendParity",
     "DuplicateRegistrationError", "EffectSpec", "EncoderSpec", "EpisodeScorer", "HardwareSpec",
     "LoadError", "ObsAdapter", "PluginError", "Provider", "Registration", "Registry",
     "RobotSpec", "SensorSpec", "Spec", "StudentRecipe", "TaskSpec", "TeacherSuccess",

@@ -115,9 +115,35 @@ class EncoderSpec(Spec):
 
 
 @dataclass(frozen=True)
+class BackendParity:
+    """How closely the task on the MuJoCo Warp backend must follow the CPU backend.
+
+    The warp-CPU parity test and the GPU check step the task on both backends from
+    the same state with the same actions; every ``window`` control steps the warp
+    state is set to the CPU one, and within a window max |qpos_cpu - qpos_warp|
+    must stay under ``max_dqpos`` [m or rad]. ``overrides`` (``task.<key>=value``)
+    choose the terrain the comparison runs on. The numbers are the task's own: a
+    task whose stance hinges on contact events needs a window of 1; one whose
+    contacts differ by manifold between the engines needs a looser bound.
+    """
+
+    window: int
+    max_dqpos: float
+    overrides: tuple[str, ...] = ()
+
+    def __post_init__(self) -> None:
+        if self.window < 1:
+            raise ValueError(f"BackendParity.window={self.window}: use 1 or more control steps")
+        if not self.max_dqpos > 0:
+            raise ValueError(f"BackendParity.max_dqpos={self.max_dqpos}: use a positive bound")
+
+
+@dataclass(frozen=True)
 class TaskSpec(Spec):
     """A task: scene builder, observations, rewards, terminations, commands, curriculum.
 
+    ``backend_parity``: the task's bound against the CPU backend on the warp backend
+    (``None``: the task is not compared, and the GPU check refuses it by name).
     ``success``: what a success of the task's first episode is (the levels suite and
     the teacher scoring; ``None``: they refuse the task by name). ``student``: how the
     task is distilled from teachers (``None``: it is not a student task).
@@ -126,6 +152,7 @@ class TaskSpec(Spec):
 
     KIND: ClassVar[str] = "task"
 
+    backend_parity: BackendParity | None = None
     success: TeacherSuccess | None = None
     student: StudentRecipe | None = None
 

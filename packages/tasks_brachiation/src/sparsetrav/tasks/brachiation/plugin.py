@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from sparsetrav.core.plugins import TaskSpec, TerrainSpec, hookimpl
+from sparsetrav.core.plugins import BackendParity, TaskSpec, TerrainSpec, hookimpl
 from sparsetrav.tasks.brachiation.brachiate import Brachiate, BrachiateConfig
 from sparsetrav.tasks.brachiation.contract import (
     BRACHIATE_SUCCESS,
@@ -29,23 +29,39 @@ def register_terrains() -> list[TerrainSpec]:
     ]
 
 
+# Against the CPU backend on warp (tests/core/test_warp_backend.py has the measurements):
+# mujoco_warp's contact manifolds differ from MuJoCo's for box-box and cylinder-box
+# edges (hooks on bars, feet on posts), a per-step gap of ~4e-4 while hanging that the
+# dynamics amplify, so the comparison re-syncs every 10 control steps. Measured within a
+# window: brachiate 1.25e-2, jump_down 7.4e-3; the tasks that start beside the posts
+# 7.2e-2 (jump_up) and 5.2e-2 (traverse), seed-sensitive up to 0.28. Four terrain
+# variants on one curriculum level, so the two compared envs draw different ones.
+_TERRAIN = ("task.terrain_variants=4", "task.terrain_levels=1")
+_HANGING = BackendParity(window=10, max_dqpos=0.1, overrides=_TERRAIN)
+_BESIDE_POSTS = BackendParity(window=10, max_dqpos=0.5, overrides=_TERRAIN)
+
+
 @hookimpl
 def register_tasks() -> list[TaskSpec]:
     return [
         TaskSpec(name="jump_up",
                  summary="teacher: from standing under the ladder, jump and hang by both hooks "
                          "(contact targets; height curriculum)",
-                 config=JumpUpConfig, factory=JumpUp, success=JUMP_UP_SUCCESS),
+                 config=JumpUpConfig, factory=JumpUp, backend_parity=_BESIDE_POSTS,
+                 success=JUMP_UP_SUCCESS),
         TaskSpec(name="brachiate",
                  summary="teacher: hanging, swing bar to bar to a planar goal (spacing up / "
                          "width down curriculum)",
-                 config=BrachiateConfig, factory=Brachiate, success=BRACHIATE_SUCCESS),
+                 config=BrachiateConfig, factory=Brachiate, backend_parity=_HANGING,
+                 success=BRACHIATE_SUCCESS),
         TaskSpec(name="jump_down",
                  summary="teacher: hanging, release on the trigger and land upright (height "
                          "curriculum)",
-                 config=JumpDownConfig, factory=JumpDown, success=JUMP_DOWN_SUCCESS),
+                 config=JumpDownConfig, factory=JumpDown, backend_parity=_HANGING,
+                 success=JUMP_DOWN_SUCCESS),
         TaskSpec(name="traverse",
                  summary="student: jump-up -> brachiate -> jump-down with a phase detector "
                          "choosing the active teacher and reward block",
-                 config=TraverseConfig, factory=Traverse, student=TRAVERSE_STUDENT),
+                 config=TraverseConfig, factory=Traverse,
+                 backend_parity=_BESIDE_POSTS, student=TRAVERSE_STUDENT),
     ]

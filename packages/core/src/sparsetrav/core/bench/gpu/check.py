@@ -33,8 +33,9 @@ def parse(argv: list[str] | None) -> argparse.Namespace:
     p.add_argument("out", type=pathlib.Path, help="folder for the JSON, log and checkpoint")
     p.add_argument("--minutes", type=float, default=8.5, help="the whole check's wall time")
     p.add_argument("--device", default="cuda:0", help="warp device (cuda:0, or cpu to rehearse)")
-    p.add_argument("--task", default="brachiate", help="the parity task")
-    p.add_argument("--checkpoint", type=pathlib.Path, default=pathlib.Path("checkpoints/brachiate"),
+    p.add_argument("--task", required=True,
+                   help="the parity task (one whose TaskSpec declares backend_parity)")
+    p.add_argument("--checkpoint", type=pathlib.Path, required=True,
                    help="committed run folder: its config for throughput, resumed by the burst")
     p.add_argument("--sizes", default="1024,4096,8192", help="env counts for throughput")
     p.add_argument("--parity-steps", type=int, default=200)

@@ -1,13 +1,14 @@
 """Stage ``parity``: a task on the warp device against the CPU backend, same states and actions.
 
-The settings and bounds are the warp-CPU parity test's
-(``tests/core/test_warp_backend.py`` imports them from here, where its comments say
-how they were measured): 2 envs, seed 3, DR on, actions 0.2·N(0, 1), lidar
-``e1r-clean``, and every ``window`` control steps the warp state is set to the
-CPU backend's, so each window starts from the same state. A window's worst
-|qpos_cpu − qpos_warp| must stay under the task's bound, both backends must end
-the same episodes, the per-env reward sums agree within 5 % + 0.5, and E1R
-frames cast at the same state differ in at most 0.5 % of pixels.
+The settings are the warp-CPU parity test's (``tests/core/test_warp_backend.py``
+imports them from here); the window, bound and terrain are the task's own
+(``TaskSpec.backend_parity``, where the task says how they were measured): 2 envs,
+seed 3, DR on, actions 0.2·N(0, 1), lidar ``e1r-clean``, and every ``window``
+control steps the warp state is set to the CPU backend's, so each window starts
+from the same state. A window's worst |qpos_cpu − qpos_warp| must stay under the
+task's bound, both backends must end the same episodes, the per-env reward sums
+agree within 5 % + 0.5, and E1R frames cast at the same state differ in at most
+0.5 % of pixels.
 """
 
 from __future__ import annotations
@@ -17,18 +18,32 @@ import time
 import torch
 
 from sparsetrav.core.bench.gpu.record import Record, finite
+from sparsetrav.core.plugins import BackendParity
 
-# task -> (control steps between re-syncs, bound on max |dqpos| [m or rad] within a window)
-PARITY = {"ducking": (1, 1e-4), "brachiate": (10, 0.1), "jump_down": (10, 0.1),
-          "jump_up": (10, 0.5), "traverse": (10, 0.5)}
-# Ladder tasks: four variants on one curriculum level, so the two envs draw different ones;
-# ducking keeps two (with four, env 1 of seed 3 starts with its feet inside each other).
-TERRAIN = {task: ("task.terrain_variants=4", "task.terrain_levels=1") for task in PARITY}
-TERRAIN["ducking"] = ("task.terrain_variants=2",)
 SEED, NUM_ENVS = 3, 2
 REWARD_RTOL, REWARD_ATOL = 0.05, 0.5  # episode-sum per env over the steps
 SAME_STATE_PIXELS = 0.005  # share of E1R pixels allowed to differ at the same state
 TRAJECTORY_PIXELS = 0.03  # mean share along the run
+
+
+def compared_tasks() -> list[str]:
+    """The registered tasks that declare a :class:`BackendParity` (sorted by name)."""
+    from sparsetrav.core.plugins import get_registry
+
+    reg = get_registry()
+    return [n for n in reg.names("task") if reg.get("task", n).backend_parity is not None]
+
+
+def parity_of(task: str) -> BackendParity:
+    """The task's declared bound against the CPU backend (``TaskSpec.backend_parity``)."""
+    from sparsetrav.core.plugins import get_registry
+
+    parity = get_registry().get("task", task).backend_parity
+    if parity is None:
+        raise ValueError(f"--task {task}: its TaskSpec declares no backend_parity; give it a "
+                         "BackendParity(window, max_dqpos, overrides) or compare one of "
+                         f"{', '.join(compared_tasks())}")
+    return parity
 
 
 def lidar_of(env):
@@ -52,7 +67,7 @@ def make_pair(task: str, device: str, cuda_graph: bool, *extra: str):
     """The task on the CPU backend and on warp's ``device``, same seed and overrides."""
     from sparsetrav.core.env.factory import make_env
 
-    common = [f"env.seed={SEED}", *TERRAIN[task], "task.lidar_sensor=e1r-clean", *extra]
+    common = [f"env.seed={SEED}", *parity_of(task).overrides, "task.lidar_sensor=e1r-clean", *extra]
     flag = "true" if cuda_graph else "false"
     cpu = make_env(task, NUM_ENVS, [*common, "env.sim.backend=cpu"])
     warp = make_env(task, NUM_ENVS, [*common, "env.sim.backend=warp",
@@ -105,7 +120,7 @@ def _figures(out: dict, along: list[float], sum_cpu, sum_warp, start: float) -> 
 
 def verdict(task: str, figures: dict) -> dict:
     """Each of the parity test's criteria, and whether all hold."""
-    _, bound = PARITY[task]
+    bound = parity_of(task).max_dqpos
     sums_cpu = torch.tensor(figures["reward_sum_cpu"])
     sums_warp = torch.tensor(figures["reward_sum_warp"])
     rewards_ok = bool(((sums_warp - sums_cpu).abs()
@@ -120,7 +135,8 @@ def verdict(task: str, figures: dict) -> dict:
 
 def run(params: dict, rec: Record) -> None:
     task = params["task"]
-    window, bound = PARITY[task]
+    parity = parity_of(task)
+    window, bound = parity.window, parity.max_dqpos
     rec.update(task=task, device=params["device"], num_envs=NUM_ENVS, seed=SEED,
                window=window, bound=bound, steps=params["steps"])
     start = time.perf_counter()
