@@ -73,7 +73,7 @@ def test_unknown_joint_name():
 def test_specs_build_every_model():
     names = [spec.name for spec in ACTUATOR_MODEL_SPECS]
     assert names == ["pd", "dc_motor", "battery_sag", "thermal", "target_filter",
-                     "actuator_offsets"]
+                     "actuator_offsets", "actuation_delay"]
     table = JointActuatorTable(**_fields(3))
     for spec in ACTUATOR_MODEL_SPECS:
         assert isinstance(spec, ActuatorModelSpec) and dataclasses.is_dataclass(spec.config)
@@ -83,6 +83,7 @@ def test_specs_build_every_model():
         for name, tensor in model.per_env_parameters().items():
             assert tensor.shape[0] == 3, name
         for name, tensor in model.state_tensors().items():
-            assert tensor.shape[0] == 3, name
+            env_axis = 1 if name == "history" else 0  # the delay's ring is (steps + 1, N, J)
+            assert tensor.shape[env_axis] == 3, name
 
 

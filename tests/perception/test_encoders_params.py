@@ -55,5 +55,5 @@ def test_specs_are_registry_ready():
         assert isinstance(spec.build(), torch.nn.Module)
     with pytest.raises(TypeError, match="no config fields"):
         build_encoder("ame2", {"bogus": 1})
-    with pytest.raises(KeyError, match="unknown encoder"):
+    with pytest.raises(KeyError, match="no encoder named 'transformer'"):
         build_encoder("transformer")

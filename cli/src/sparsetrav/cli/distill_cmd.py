@@ -6,6 +6,11 @@ import pathlib
 
 import click
 
+from sparsetrav.cli.registry_options import (
+    RegisteredChoice,
+    actuator_model_option,
+    with_actuator_models,
+)
 from sparsetrav.core.config import ConfigError
 from sparsetrav.core.plugins import PluginError
 
@@ -38,8 +43,9 @@ def export_student_of_run(run) -> dict:
                    "jump_down for traverse; ducking=RUN for ducking.")
 @click.option("--task", default="traverse", show_default=True,
               help="Student task: traverse (3 phases) or ducking.")
-@click.option("--encoder", type=click.Choice(["ame2", "cnn", "mlp", "blind"]), default="ame2",
-              show_default=True, help="Lidar encoder of the student.")
+@click.option("--encoder", type=RegisteredChoice("encoder"), default="ame2",
+              show_default=True, help="Lidar encoder of the student (a registered encoder).")
+@actuator_model_option
 @click.option("--aux-centerline/--no-aux-centerline", default=None,
               help="Centerline auxiliary loss [default: on where the task has an aux target "
                    "(traverse), off otherwise].")
@@ -51,8 +57,9 @@ def export_student_of_run(run) -> dict:
                    "bc.schedule=exponential, ppo.learning_rate=3e-5). Repeatable.")
 @click.option("--out", type=click.Path(path_type=pathlib.Path), default="runs",
               show_default=True, help="Where the run folder goes.")
-def distill(teachers: tuple[str, ...], task: str, encoder: str, aux_centerline: bool | None,
-            num_envs: int, seed: int, overrides: tuple[str, ...], out: pathlib.Path) -> None:
+def distill(teachers: tuple[str, ...], task: str, encoder: str, actuator_models: tuple[str, ...],
+            aux_centerline: bool | None, num_envs: int, seed: int, overrides: tuple[str, ...],
+            out: pathlib.Path) -> None:
     """Distill privileged teachers into the perceptive student: DAgger BC, critic warmup,
     regularized PPO (checkpoints, curve.csv)."""
     from sparsetrav.core.config.sections import apply_run_overrides
@@ -68,7 +75,8 @@ def distill(teachers: tuple[str, ...], task: str, encoder: str, aux_centerline: 
         cfg = apply_run_overrides(DistillConfig(task=task, teachers=parse_teachers(teachers),
                                                 encoder=encoder, aux_centerline=aux_centerline,
                                                 num_envs=num_envs, seed=seed),
-                                  overrides, EnvConfig(), default_task_config(task))
+                                  with_actuator_models(overrides, actuator_models), EnvConfig(),
+                                  default_task_config(task))
         summary = run_distill(cfg, out, on_finish=export_student_of_run)
     except (TeacherMismatchError, PluginError, ConfigError, ValueError, FileNotFoundError) as exc:
         raise click.ClickException(str(exc)) from exc

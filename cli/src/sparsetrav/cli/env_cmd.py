@@ -6,6 +6,7 @@ import pathlib
 
 import click
 
+from sparsetrav.cli.registry_options import actuator_model_option, with_actuator_models
 from sparsetrav.core.config import ConfigError
 from sparsetrav.core.plugins import PluginError
 
@@ -31,9 +32,11 @@ def env() -> None:
               show_default=True)
 @click.option("--set", "overrides", multiple=True, metavar="KEY=VALUE",
               help="task.<field>=VALUE or env.<field>=VALUE; repeatable.")
+@actuator_model_option
 def rollout_cmd(task: str, num_envs: int, steps: int, actions: str,
                 teacher: pathlib.Path | None, seed: int, video: pathlib.Path | None,
-                out: pathlib.Path, overrides: tuple[str, ...]) -> None:
+                out: pathlib.Path, overrides: tuple[str, ...],
+                actuator_models: tuple[str, ...] = ()) -> None:
     """Run TASK with zero, random or a teacher's actions; report per-term rewards,
     terminations and the success rate.
 
@@ -52,6 +55,7 @@ def rollout_cmd(task: str, num_envs: int, steps: int, actions: str,
             run = load_yaml(TrainConfig, teacher / "config.yaml")
             trained = run.env_overrides_for_make_env()
             actions = "policy"
+        overrides = with_actuator_models(overrides, actuator_models)
         environment = make_env(task, num_envs, [*trained, *overrides, f"env.seed={seed}"])
         if teacher is not None:
             from sparsetrav.core.learn.distill.phase_teachers import load_teacher

@@ -7,6 +7,7 @@ import pathlib
 
 import click
 
+from sparsetrav.cli.registry_options import actuator_model_option, with_actuator_models
 from sparsetrav.core.config import ConfigError
 from sparsetrav.core.plugins import PluginError
 
@@ -34,10 +35,12 @@ from sparsetrav.core.plugins import PluginError
                                                          path_type=pathlib.Path),
               default=None, help="A TrainConfig YAML as the base of a new run, e.g. a preset "
               "in configs/train/; --num-envs, --iterations, --seed and --set apply on top.")
+@actuator_model_option
 def train(task: str, num_envs: int, iterations: int | None, seed: int, resume: pathlib.Path | None,
           runs: pathlib.Path, overrides: tuple[str, ...],
           model_extension: pathlib.Path | None = None,
-          config_path: pathlib.Path | None = None) -> None:
+          config_path: pathlib.Path | None = None,
+          actuator_models: tuple[str, ...] = ()) -> None:
     """Train a privileged teacher for TASK (rsl-rl PPO; TensorBoard logs, checkpoints, curve).
 
     --resume RUN continues a killed or finished run from its latest checkpoint;
@@ -53,6 +56,7 @@ def train(task: str, num_envs: int, iterations: int | None, seed: int, resume: p
     from sparsetrav.core.learn.teacher import train_teacher
     from sparsetrav.core.learn.train_config import TrainConfig, load_train_config
 
+    overrides = with_actuator_models(overrides, actuator_models)
     try:
         if config_path is not None and resume is not None:
             raise click.UsageError("--config starts a new run; --resume goes on with the "

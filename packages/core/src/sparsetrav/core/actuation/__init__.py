@@ -4,7 +4,8 @@ The pipeline of one control step (filter, then per substep PD → zero offset �
 DC-motor envelope scaled by ν_{t-1} → torque scale/bias → effort clip, then
 battery and thermal updates) is :class:`ActuationPipeline`; each stage is a
 small :class:`ActuatorLimitModel` with a frozen params dataclass whose defaults
-are the paper's numbers. Robots supply a :class:`JointActuatorTable`.
+are the paper's numbers. Robots supply a :class:`JointActuatorTable`. Plugins add
+:class:`TorqueLimitModel` stages by name (``ActuationConfig.models``).
 """
 
 from sparsetrav.core.actuation.base import DEFAULT_SIM_DT, ActuatorLimitModel, resolve_env_ids
@@ -21,9 +22,15 @@ from sparsetrav.core.actuation.target_filter import (
 )
 from sparsetrav.core.actuation.thermal import ThermalModel, ThermalParams
 from sparsetrav.core.actuation.torque_error import ActuatorOffsets, ActuatorOffsetsParams
+from sparsetrav.core.actuation.torque_limit import (
+    BUILTIN_STAGES,
+    TorqueLimitModel,
+    selectable_models,
+)
 
 __all__ = [
     "ACTUATOR_MODEL_SPECS",
+    "BUILTIN_STAGES",
     "DEFAULT_SIM_DT",
     "ActuationConfig",
     "ActuationPipeline",
@@ -42,5 +49,7 @@ __all__ = [
     "TargetFilterParams",
     "ThermalModel",
     "ThermalParams",
+    "TorqueLimitModel",
     "resolve_env_ids",
+    "selectable_models",
 ]

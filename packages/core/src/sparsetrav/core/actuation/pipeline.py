@@ -14,8 +14,10 @@ Call order, per control step (50 Hz) and per physics substep (200 Hz)::
 2. the DC-motor envelope with the battery factor ν_{t-1};
 3. torque scale and bias ``s τ + b``, then the thermal derating ``× (1 - k I)``
    (a model extension, off at its neutral ``k = 0``);
-4. the effort clip ±effort_limit (always on: the actuator's range);
-5. battery and thermal steps from the applied torque.
+4. the torque-limit models named in ``config.models`` (plugins; see
+   :mod:`sparsetrav.core.actuation.torque_limit`), in order;
+5. the effort clip ±effort_limit (always on: the actuator's range);
+6. battery and thermal steps from the applied torque.
 
 Everything is preallocated; the hot path has no Python loop over envs or joints.
 Tensors handed out (``torque``'s return value, :class:`FilterResult`, the
@@ -50,6 +52,8 @@ from sparsetrav.core.actuation.target_filter import (
 )
 from sparsetrav.core.actuation.thermal import ThermalModel, ThermalParams
 from sparsetrav.core.actuation.torque_error import ActuatorOffsets, ActuatorOffsetsParams
+from sparsetrav.core.actuation.torque_limit import build_torque_limits
+from sparsetrav.core.plugins import Registry
 
 
 @dataclass(frozen=True)
@@ -62,6 +66,9 @@ class ActuationConfig:
         substeps: physics steps per control step. 4 (50 Hz policy).
         pd, dc_motor, battery, thermal, target_filter, offsets: model params.
         delay: actuation delay (a model extension; neutral ``steps=0``).
+        models: registered torque-limit models (``actuator_model`` plugins) added
+            after the built-in limits, by name, in order. Empty: none.
+        model_overrides: ``"<model>.<field>=<value>"`` on those models' params.
     """
 
     dt: float = DEFAULT_SIM_DT
@@ -73,6 +80,8 @@ class ActuationConfig:
     target_filter: TargetFilterParams = field(default_factory=TargetFilterParams)
     offsets: ActuatorOffsetsParams = field(default_factory=ActuatorOffsetsParams)
     delay: ActuationDelayParams = field(default_factory=ActuationDelayParams)
+    models: tuple[str, ...] = ()
+    model_overrides: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
         if not (isinstance(self.dt, int | float) and self.dt > 0):
@@ -81,6 +90,10 @@ class ActuationConfig:
             self.substeps < 1
         ):
             raise ValueError(f"ActuationConfig.substeps must be an int >= 1, got {self.substeps!r}")
+        for name in ("models", "model_overrides"):
+            value = getattr(self, name)
+            if not (isinstance(value, tuple) and all(isinstance(v, str) for v in value)):
+                raise TypeError(f"ActuationConfig.{name} must be a tuple of str, got {value!r}")
 
     @property
     def control_dt(self) -> float:
@@ -92,9 +105,9 @@ class ActuationConfig:
         changes = {
             f.name: dataclasses.replace(getattr(self, f.name), enabled=False)
             for f in dataclasses.fields(self)
-            if f.name not in ("dt", "substeps")
+            if f.name not in ("dt", "substeps", "models", "model_overrides")
         }
-        return dataclasses.replace(self, **changes)
+        return dataclasses.replace(self, **changes, models=(), model_overrides=())
 
 
 class ActuationPipeline:
@@ -105,7 +118,9 @@ class ActuationPipeline:
         joints: joint table on the pipeline's device and dtype.
         pd, dc_motor, battery, thermal_model, target_filter, offsets: the models.
         models: the same by spec name (``pd``, ``dc_motor``, ``battery_sag``,
-            ``thermal``, ``target_filter``, ``actuator_offsets``, ``actuation_delay``).
+            ``thermal``, ``target_filter``, ``actuator_offsets``, ``actuation_delay``),
+            then the torque-limit models of ``config.models``.
+        torque_limits: the torque-limit models of ``config.models``, in order.
         targets: ``(N, J)`` rad, filtered targets latched by :meth:`set_targets`
             (the default pose until the first call, and after reset).
         desired_torque: ``(N, J)`` N·m, PD output before any limit (last substep).
@@ -121,7 +136,9 @@ class ActuationPipeline:
         joints: JointActuatorTable,
         device: torch.device | str | None = None,
         dtype: torch.dtype = torch.float64,
+        registry: Registry | None = None,
     ) -> None:
+        """``registry`` resolves ``config.models`` (default: the process-wide one)."""
         self.config = config = ActuationConfig() if config is None else config
         if not isinstance(config, ActuationConfig):
             raise TypeError(
@@ -144,6 +161,9 @@ class ActuationPipeline:
             "actuator_offsets": self.offsets,
             "actuation_delay": self.delay,
         }
+        self.torque_limits = list(build_torque_limits(config.models, config.model_overrides,
+                                                      registry, **common).values())
+        self.models.update(zip(config.models, self.torque_limits, strict=True))
         self.joints = self.pd.joints
         self.num_envs = num_envs
         self.num_joints = self.joints.num_joints
@@ -245,6 +265,9 @@ class ActuationPipeline:
         if thermal.derating_active:  # hot windings deliver less torque (a model extension)
             torch.mul(thermal.state, thermal.derating, out=self._derate)
             tau.mul_(self._derate.neg_().add_(1.0))
+        for model in self.torque_limits:
+            if model.enabled:
+                model.limit(tau, q, qd)
         dc_motor.clip_effort(tau)
 
         abs_tau = torch.abs(tau, out=self.abs_torque)

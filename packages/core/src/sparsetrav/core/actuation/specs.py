@@ -1,4 +1,5 @@
-"""The actuation models as plugin specs (the core plugin registers this list).
+"""The actuation pipeline's built-in stages as plugin specs (the core plugin registers
+this list; the pipeline places these models itself, see ``torque_limit.BUILTIN_STAGES``).
 
 Each spec's ``factory`` is the model class. Building one needs more than its
 params: ``spec.factory(params, num_envs=N, joints=table, dt=dt, device=...,
@@ -9,6 +10,7 @@ from __future__ import annotations
 
 from sparsetrav.core.actuation.battery import BatteryParams, BatterySagModel
 from sparsetrav.core.actuation.dc_motor import DCMotorEnvelope, DCMotorParams
+from sparsetrav.core.actuation.delay import ActuationDelay, ActuationDelayParams
 from sparsetrav.core.actuation.pd import PDController, PDParams
 from sparsetrav.core.actuation.target_filter import JointTargetFilter, TargetFilterParams
 from sparsetrav.core.actuation.thermal import ThermalModel, ThermalParams
@@ -51,5 +53,11 @@ ACTUATOR_MODEL_SPECS: list[ActuatorModelSpec] = [
         summary="per-joint torque scale and bias, motor zero offset (reset DR)",
         config=ActuatorOffsetsParams,
         factory=ActuatorOffsets,
+    ),
+    ActuatorModelSpec(
+        name="actuation_delay",
+        summary="targets reach the drives whole control steps late (model extension, 0 steps)",
+        config=ActuationDelayParams,
+        factory=ActuationDelay,
     ),
 ]

@@ -23,6 +23,7 @@ from rsl_rl.env import VecEnv
 from tensordict import TensorDict
 
 from sparsetrav.core.actuation import ActuationPipeline
+from sparsetrav.core.actuation.torque_limit import check_model_names
 from sparsetrav.core.config import apply_overrides
 from sparsetrav.core.env.action_scale import action_scales
 from sparsetrav.core.env.balance_assist import BalanceAssist
@@ -61,10 +62,15 @@ class EnvConfig:
     # Emit the critic-only group "critic_state" (time left, progress at stake, the task's
     # episode state); the actor and the student never read it.
     critic_state: bool = False
+    # Registered torque-limit models added after the robot's actuation stages, by name, and
+    # "<model>.<field>=<value>" on their params (sparsetrav.core.actuation.torque_limit).
+    actuator_models: tuple[str, ...] = ()
+    actuator_model_overrides: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
         if self.num_envs < 1:
             raise ValueError(f"env.num_envs={self.num_envs}: need at least one environment")
+        check_model_names(self.actuator_models, f"env.actuator_models={list(self.actuator_models)}")
 
 
 class SparsetravEnv(VecEnv):
@@ -98,11 +104,14 @@ class SparsetravEnv(VecEnv):
         joints = self.robot.joint_table()
         # The actuation models step at the physics rate, so they take their timing from
         # the sim config (a validation profile may change dt and substeps).
-        actuation = dataclasses.replace(self.robot.actuation(), dt=cfg.sim.dt,
-                                        substeps=cfg.sim.substeps)
+        base = self.robot.actuation()
+        actuation = dataclasses.replace(
+            base, dt=cfg.sim.dt, substeps=cfg.sim.substeps,
+            models=(*base.models, *cfg.actuator_models),
+            model_overrides=(*base.model_overrides, *cfg.actuator_model_overrides))
         actuation = extension.apply_actuation(actuation)
         self.pipeline = ActuationPipeline(actuation, num_envs=self.num_envs, joints=joints,
-                                         device=self.device)
+                                         device=self.device, registry=self.registry)
         self.actuated = ActuatedRobot(self.backend, self.pipeline)
         self.dt = cfg.sim.control_dt
         self.max_episode_length = round(task.config.episode_length_s / self.dt)

@@ -1,10 +1,25 @@
-"""What ``sparsetrav plugins`` shows: rows of the registry, its conflicts and its load errors."""
+"""What ``sparsetrav plugins`` shows: rows of the registry, where each kind is chosen,
+its conflicts and its load errors."""
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
 from sparsetrav.core.plugins.registry import Registry, duplicate_message
+
+KIND_USES: dict[str, str] = {
+    "robot": "a task config's robot (task.robot=NAME); sparsetrav demo/render --robot",
+    "sensor": "a task config's lidar (task.lidar_sensor=NAME)",
+    "actuator_model": "built-in stages (pd, dc_motor, ...): their params in the robot's "
+                      "ActuationConfig; any other: env.actuator_models=[NAME] / --actuator-model "
+                      "of train, distill, env rollout",
+    "encoder": "distill's student encoder (encoder=NAME / distill --encoder NAME)",
+    "task": "TASK of train and env rollout, distill --task, evaluate",
+    "terrain": "the tasks' worlds; sparsetrav render --terrain, deploy run --terrain",
+    "effect": "the sysid gap finder's library (sysid analyze / fit); env.model_extension",
+    "hardware": "sparsetrav deploy run --transport NAME",
+}
+"""Where a registered name of each kind is chosen (config key / command-line option)."""
 
 
 @dataclass(frozen=True)
@@ -24,6 +39,11 @@ def plugin_rows(registry: Registry) -> list[PluginRow]:
                   r.spec.summary, "conflict" if (r.kind, r.name) in conflicted else "ok")
         for r in registry.registrations()
     ]
+
+
+def use_lines(kinds: list[str]) -> list[str]:
+    """``"<kind>: <where it is chosen>"`` for each of ``kinds`` (in order, once each)."""
+    return [f"{k}: {KIND_USES.get(k, 'not chosen by name anywhere')}" for k in dict.fromkeys(kinds)]
 
 
 def problem_lines(registry: Registry) -> list[str]:

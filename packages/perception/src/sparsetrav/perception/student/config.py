@@ -80,7 +80,7 @@ class StudentConfig:
 
     obs: StudentObsConfig = field(default_factory=StudentObsConfig)
     encoder: str = "ame2"
-    """Name in ``ENCODER_SPECS``: ame2, cnn, mlp, blind."""
+    """A registered encoder's name (``sparsetrav plugins --kind encoder``)."""
     encoder_cfg: dict[str, Any] = field(default_factory=dict)
     """Overrides of the encoder's config fields (grid shape and P are filled in)."""
     proprio_hidden_dims: tuple[int, ...] = (256,)

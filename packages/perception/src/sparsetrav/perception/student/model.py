@@ -15,8 +15,8 @@ Per step::
 
 Overridden from ``RNNModel``/``MLPModel``:
 
-* ``__init__``: also builds the embeddings, the encoder (by name, from
-  ``ENCODER_SPECS``) and re-creates ``self.rnn`` for the fused input width
+* ``__init__``: also builds the embeddings, the encoder (by name, from the
+  plugin registry) and re-creates ``self.rnn`` for the fused input width
   (``RNNModel`` sizes it for the concatenated 1D groups).
 * ``_get_obs_dim``: accepts the 3D lidar group beside the 1D groups; the 1D
   groups (proprio first, command last) are what ``obs_normalizer`` and

@@ -7,6 +7,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from sparsetrav.core.learn.train_config import PPOConfig
+from sparsetrav.core.plugins.choices import check_registered
 
 STUDENT_CLASS = "sparsetrav.perception.student.model:PerceptiveStudent"
 CENTERLINE_LOSS = "sparsetrav.perception.student.centerline:centerline_loss"
@@ -90,7 +91,8 @@ class DistillConfig:
     critic_hidden: tuple[int, ...] = (256, 128, 128)
     # -- student
     encoder: str = "ame2"
-    """Registered encoder: ame2, cnn, mlp, blind."""
+    """The student's lidar encoder: a registered encoder's name (``sparsetrav plugins --kind
+    encoder``; perception registers ame2, cnn, mlp and blind, a plugin may add more)."""
     aux_centerline: bool = True
     aux_weight: float = 1.0
     """Weight of the centerline loss (all stages); needs the task's "aux" group."""
@@ -119,3 +121,4 @@ class DistillConfig:
         lo, hi = self.value_weight_clip
         if not 0 < lo <= hi:
             raise ValueError(f"value_weight_clip={self.value_weight_clip}: need 0 < lo <= hi")
+        check_registered("encoder", self.encoder, "encoder")
