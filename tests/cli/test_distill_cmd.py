@@ -60,8 +60,8 @@ def test_distill_traverse_writes_checkpoints_and_curve(teachers, tmp_path):
     out = tmp_path / "eval"
     result = CliRunner().invoke(evaluate, [str(export), "--trials", "1", "--out", str(out),
                                            "--no-video", "--part", "traverse",
-                                           "--set", "heights=[1.7]",
-                                           "--set", "traverse_episode_s=0.2",
+                                           "--set", "traverse.heights=[1.7]",
+                                           "--set", "traverse.episode_s=0.2",
                                            "--set", "terrain_variants=1"])
     assert result.exit_code == 0, result.output
     assert (out / "sim2sim.md").exists() and (out / "sim2sim.json").exists()

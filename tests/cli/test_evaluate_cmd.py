@@ -6,9 +6,10 @@ from click.testing import CliRunner
 
 from sparsetrav.cli.evaluate_cmd import evaluate
 
-TINY = ["--set", "heights=[1.75]", "--set", "traverse_episode_s=0.5",
-        "--set", "diameters=[0.02]", "--set", "clearances=[1.0,1.3]",
-        "--set", "ducking_episode_s=0.5", "--set", "terrain_variants=1",
+TINY = ["--part", "traverse", "--part", "ducking",
+        "--set", "traverse.heights=[1.75]", "--set", "traverse.episode_s=0.5",
+        "--set", "ducking.diameters=[0.02]", "--set", "ducking.clearances=[1.0,1.3]",
+        "--set", "ducking.episode_s=0.5", "--set", "terrain_variants=1",
         "--set", "profile.nthread=2"]
 
 
@@ -46,3 +47,8 @@ def test_unknown_policy_and_bad_override_fail_cleanly(tmp_path):
     assert result.exit_code != 0 and "neither a baseline" in result.output
     result = runner.invoke(evaluate, ["zero", "--set", "trials=0", "--out", str(tmp_path)])
     assert result.exit_code != 0 and "trials" in result.output
+    result = runner.invoke(evaluate, ["zero", "--set", "traverse.height=[1.7]", "--out",
+                                      str(tmp_path)])
+    assert result.exit_code != 0 and "traverse.heights" in result.output
+    result = runner.invoke(evaluate, ["zero", "--part", "ladder", "--out", str(tmp_path)])
+    assert result.exit_code != 0 and "unknown ['ladder']" in result.output

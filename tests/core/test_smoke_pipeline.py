@@ -13,7 +13,8 @@ def test_pipeline_runs_every_stage_and_reports(tmp_path):
     cfg = SmokePipelineConfig(out=tmp_path, teacher_envs=4, teacher_iterations=1,
                               distill_envs=4, distill_iterations=1, warmup_iterations=1,
                               ppo_iterations=1, steps_per_iteration=4, terrain_variants=1,
-                              eval_trials=1, eval_episode_s=0.2, video=False)
+                              eval_trials=1, eval_episode_s=0.2, video=False,
+                              students=("traverse", "ducking"))
     said = []
     summary = run_smoke_pipeline(cfg, export_student_of_run, say=said.append, progress=False)
     names = [s["stage"] for s in summary["stages"]]

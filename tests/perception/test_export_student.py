@@ -140,14 +140,13 @@ def test_wrong_version_and_mismatched_student_are_refused(exported, student, tmp
 
 def test_exported_onnx_runs_in_the_sim2sim_suite(exported):
     """Loader + metadata check + validation env (other physics, validation lidar) together."""
-    from sparsetrav.core.evaluate import Sim2SimConfig, ValidationProfile
-    from sparsetrav.core.evaluate.suite import traverse_configuration
-    from sparsetrav.core.plugins import get_registry
+    from sparsetrav.core.evaluate import Sim2SimConfig, ValidationProfile, run_parts
 
     policy = load_policy(exported["onnx"])
-    cfg = Sim2SimConfig(trials=2, terrain_variants=1, traverse_episode_s=0.2,
+    cfg = Sim2SimConfig(trials=2, terrain_variants=1, parts=("traverse",),
+                        part_overrides=("traverse.heights=[1.7]", "traverse.episode_s=0.2"),
                         profile=ValidationProfile(nthread=1))
-    row = traverse_configuration(lambda env: policy, cfg, 1.7, 0, get_registry(), None)
+    (row,) = run_parts(lambda env: policy, cfg)["traverse"]
     assert row["steps"] == 10 and row["counts"]["trials"] == 2
     assert policy.h.shape == (CFG.rnn_num_layers, 2, CFG.rnn_hidden_dim)
     assert np.abs(policy.h).max() > 0  # the state was carried through the episode

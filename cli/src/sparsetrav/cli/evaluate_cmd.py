@@ -22,15 +22,16 @@ SUITES = ("sim2sim", "levels")
               help="Output folder [default: runs/eval/<policy name>].")
 @click.option("--video/--no-video", default=False, show_default=True,
               help="Render one trial per configuration as MP4 (needs offscreen GL).")
-@click.option("--part", "parts", multiple=True, type=click.Choice(("traverse", "ducking")),
-              help="Parts to run (repeatable) [default: the exported policy's task; both for "
+@click.option("--part", "parts", multiple=True, metavar="PART",
+              help="Parts (tables) to run, repeatable: those the task plugins declare, e.g. "
+                   "traverse, ducking [default: the exported policy's task's; every part for "
                    "the zero/random baselines].")
 @click.option("--format", "fmt", type=click.Choice(("onnx", "torchscript")), default=None,
               help="Which exported file to run [default: ONNX].")
 @click.option("--set", "overrides", multiple=True, metavar="KEY=VALUE",
-              help="env.<EnvConfig key> (env.sim.nthread=1), task.<task config key> or a "
-                   "Sim2SimConfig field (heights=[1.7,1.8], profile.cone=pyramidal). "
-                   "Repeatable.")
+              help="env.<EnvConfig key> (env.sim.nthread=1), task.<task config key>, "
+                   "<part>.<part settings key> (traverse.heights=[1.7,1.8]) or a "
+                   "Sim2SimConfig field (profile.cone=pyramidal). Repeatable.")
 @click.option("--levels", "levels", default="0,0.25,0.5,0.75,1", show_default=True,
               help="--suite levels: curriculum levels to freeze, comma-separated.")
 @click.option("--episodes", type=int, default=128, show_default=True,
@@ -70,7 +71,7 @@ def evaluate(policy: str, suite: str, trials: int, out: pathlib.Path | None, vid
     try:
         factory, default_parts, name = resolve_policy(policy, fmt)
         cfg = Sim2SimConfig(trials=trials, video=video,
-                            parts=tuple(parts) or default_parts or ("traverse", "ducking"))
+                            parts=tuple(parts) or default_parts or ())
         cfg = apply_sim2sim_overrides(cfg, overrides)
         if model_extension is not None:
             import dataclasses

@@ -7,6 +7,10 @@ more, so the success rates in its tables are those of untrained policies. The
 full-scale commands (README, "Full scale") are the same stages with real
 budgets.
 
+The students are the registered tasks that declare a distillation recipe and a
+suite part (``TaskSpec.student``, ``TaskSpec.suite_part``), in the parts' run
+order; their teacher tasks train first, each once.
+
 Export formats belong to the student's package, so the caller passes the
 export function (``export_fn(distill_run) -> {"export": folder}``), as the
 ``distill`` command does.
@@ -25,8 +29,8 @@ from sparsetrav.core.learn.distill.distill_config import DistillConfig
 from sparsetrav.core.learn.distill.runner import distill
 from sparsetrav.core.learn.teacher import train_teacher
 from sparsetrav.core.learn.train_config import TrainConfig
+from sparsetrav.core.plugins import Registry, TaskSpec, get_registry
 
-TRAVERSE_PHASES = ("jump_up", "brachiate", "jump_down")
 BANNER = ("SMOKE SCALE: every stage ran for a few iterations to show it works and what it "
           "writes; the policies are untrained and their success rates mean nothing. "
           "See the README's 'Full scale' section for the real budgets.")
@@ -47,6 +51,8 @@ class SmokePipelineConfig:
     eval_trials: int = 2
     eval_episode_s: float = 4.0
     video: bool = True
+    students: tuple[str, ...] = ()
+    """Student tasks to run (with their teachers); empty: every declared one."""
 
     def __post_init__(self) -> None:
         for name in ("teacher_envs", "teacher_iterations", "distill_envs",
@@ -63,34 +69,51 @@ def _teacher(cfg: SmokePipelineConfig, task: str, runs: pathlib.Path, progress: 
     return train_teacher(train, runs, progress=progress)
 
 
-def _student(cfg: SmokePipelineConfig, task: str, teachers: dict[str, str],
+def students(registry: Registry, names: tuple[str, ...] = ()) -> list[TaskSpec]:
+    """The student tasks (a recipe and a suite part), in the parts' run order; ValueError
+    naming an unknown one and the choices."""
+    from sparsetrav.core.evaluate.parts import registered_parts
+
+    every = [spec for spec, _ in registered_parts(registry) if spec.student is not None]
+    known = [spec.name for spec in every]
+    unknown = [n for n in names if n not in known]
+    if unknown:
+        raise ValueError(f"SmokePipelineConfig.students: unknown {unknown}; the task plugins "
+                         f"declare {known}")
+    return [spec for spec in every if not names or spec.name in names]
+
+
+def _student(cfg: SmokePipelineConfig, spec: TaskSpec, teachers: dict[str, str],
              runs: pathlib.Path, export_fn, progress: bool) -> dict:
-    dcfg = DistillConfig(task=task, teachers=teachers, num_envs=cfg.distill_envs, seed=cfg.seed,
+    dcfg = DistillConfig(task=spec.name, teachers=teachers, num_envs=cfg.distill_envs,
+                         seed=cfg.seed,
                          num_steps_per_env=cfg.steps_per_iteration,
                          gradient_length=min(8, cfg.steps_per_iteration),
                          distill_iterations=cfg.distill_iterations,
                          warmup_iterations=cfg.warmup_iterations,
                          ppo_iterations=cfg.ppo_iterations,
-                         aux_centerline=task == "traverse",
+                         aux_centerline=spec.student.aux_centerline,
                          task_overrides=(f"terrain_variants={cfg.terrain_variants}",))
     return distill(dcfg, runs, progress=progress, on_finish=export_fn)
 
 
-def _evaluate(cfg: SmokePipelineConfig, export: str, part: str, out: pathlib.Path,
+def _evaluate(cfg: SmokePipelineConfig, export: str, spec: TaskSpec, out: pathlib.Path,
               say: Callable[[str], None]) -> dict:
     from sparsetrav.core.evaluate import Sim2SimConfig, resolve_policy, run_sim2sim
 
     factory, _, name = resolve_policy(export)
-    suite = Sim2SimConfig(trials=cfg.eval_trials, video=cfg.video, parts=(part,),
-                          heights=(1.70,), diameters=(0.02,), clearances=(1.3,),
-                          traverse_episode_s=cfg.eval_episode_s,
-                          ducking_episode_s=cfg.eval_episode_s, terrain_variants=1)
+    part = spec.suite_part
+    suite = Sim2SimConfig(trials=cfg.eval_trials, video=cfg.video, parts=(part.name,),
+                          part_overrides=part.smoke_overrides(cfg.eval_episode_s),
+                          terrain_variants=1)
     return run_sim2sim(factory, suite, out, name, progress=say)
 
 
 def run_smoke_pipeline(cfg: SmokePipelineConfig, export_fn: Callable,
-                       say: Callable[[str], None] = print, progress: bool = True) -> dict:
+                       say: Callable[[str], None] = print, progress: bool = True,
+                       registry: Registry | None = None) -> dict:
     """Every stage once; returns (and writes ``pipeline.json`` / ``pipeline.md``) the summary."""
+    specs = students(registry or get_registry(), cfg.students)
     out = pathlib.Path(cfg.out)
     runs = out / "runs"
     stages: list[dict] = []
@@ -102,22 +125,24 @@ def run_smoke_pipeline(cfg: SmokePipelineConfig, export_fn: Callable,
         say(f"  [{stages[-1]['seconds']:6.1f} s] {name}")
         return result
 
-    teachers = {}
-    for task in (*TRAVERSE_PHASES, "ducking"):
+    teachers: dict[str, str] = {}
+    for task in dict.fromkeys(t for spec in specs for t in spec.student.teachers.values()):
         run = stage(f"train teacher {task}", lambda t=task: _summ_train(
             _teacher(cfg, t, runs, progress)))
         teachers[task] = run["run_dir"]
-    students = {}
-    for task, given in (("traverse", {p: teachers[p] for p in TRAVERSE_PHASES}),
-                        ("ducking", {"ducking": teachers["ducking"]})):
-        students[task] = stage(f"distill + export student {task}", lambda t=task, g=given:
-                               _summ_distill(_student(cfg, t, g, runs, export_fn, progress)))
+    done = {}
+    for spec in specs:
+        given = {phase: teachers[t] for phase, t in spec.student.teachers.items()}
+        done[spec.name] = stage(f"distill + export student {spec.name}",
+                                lambda s=spec, g=given: _summ_distill(
+                                    _student(cfg, s, g, runs, export_fn, progress)))
     evals = {}
-    for task in ("traverse", "ducking"):
-        evals[task] = stage(f"evaluate sim2sim {task}", lambda t=task: _summ_eval(
-            _evaluate(cfg, students[t]["export"], t, out / "eval" / t, say)))
+    for spec in specs:
+        part = spec.suite_part.name
+        evals[spec.name] = stage(f"evaluate sim2sim {part}", lambda s=spec, p=part: (
+            _summ_eval(_evaluate(cfg, done[s.name]["export"], s, out / "eval" / p, say))))
     summary = {"scale": "smoke", "note": BANNER, "config": _plain(cfg), "stages": stages,
-               "teachers": teachers, "students": students, "evaluation": evals}
+               "teachers": teachers, "students": done, "evaluation": evals}
     (out / "pipeline.json").write_text(json.dumps(summary, indent=1))
     (out / "pipeline.md").write_text(markdown(summary))
     return summary
@@ -143,7 +168,7 @@ def _summ_distill(s: dict) -> dict:
 
 def _summ_eval(results: dict) -> dict:
     return {"files": {k: str(v) for k, v in results["files"].items()},
-            "traverse": results["traverse"], "ducking": results["ducking"]}
+            **{part: results[part] for part in results["settings"]}}
 
 
 def markdown(summary: dict) -> str:

@@ -12,9 +12,12 @@ from __future__ import annotations
 import dataclasses
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
-from typing import Any, ClassVar
+from typing import TYPE_CHECKING, Any, ClassVar
 
 from sparsetrav.core.plugins.task_contract import StudentRecipe, TeacherSuccess
+
+if TYPE_CHECKING:
+    from sparsetrav.core.evaluate.parts import SuitePart
 
 
 @dataclass(frozen=True)
@@ -147,6 +150,8 @@ class TaskSpec(Spec):
     ``success``: what a success of the task's first episode is (the levels suite and
     the teacher scoring; ``None``: they refuse the task by name). ``student``: how the
     task is distilled from teachers (``None``: it is not a student task).
+    ``suite_part``: the sim-to-sim table the task is evaluated in
+    (:class:`~sparsetrav.core.evaluate.parts.SuitePart`; ``None``: none).
     See :mod:`sparsetrav.core.plugins.task_contract`.
     """
 
@@ -155,6 +160,7 @@ class TaskSpec(Spec):
     backend_parity: BackendParity | None = None
     success: TeacherSuccess | None = None
     student: StudentRecipe | None = None
+    suite_part: SuitePart | None = None
 
 
 @dataclass(frozen=True)

@@ -60,22 +60,27 @@ class TeacherSuccess:
 class StudentRecipe:
     """How a student task is distilled from its phases' teachers.
 
-    ``teachers[i]`` is the registered task whose run teaches phase ``i`` of the student
-    task (its ``phases``; one entry for a single-phase task). ``teacher_inputs[phase]``
+    ``teachers``: phase name -> the registered task whose run teaches that phase, one
+    entry per phase of the student task (its ``phases``, in phase-id order; a
+    single-phase task's one phase is usually "main"). ``teacher_inputs[phase]``
     rebuilds that phase's teacher input where the student task's observations mean
     something else than the teacher's (e.g. the goal command); other phases read them
     unchanged. ``aux_centerline``: the task emits the "aux" centerline target and its
     students train the centerline head by default.
     """
 
-    teachers: tuple[str, ...]
+    teachers: Mapping[str, str]
     teacher_inputs: Mapping[str, ObsAdapter] = field(default_factory=dict)
     aux_centerline: bool = False
 
     def __post_init__(self) -> None:
         if not self.teachers:
-            raise ValueError("StudentRecipe.teachers is empty: name the teacher task of "
-                             "each phase, in phase order")
+            raise ValueError("StudentRecipe.teachers is empty: map each phase of the task "
+                             "to its teacher task, in phase order")
+        stray = [p for p in self.teacher_inputs if p not in self.teachers]
+        if stray:
+            raise ValueError(f"StudentRecipe.teacher_inputs: phases {stray} are not in "
+                             f"teachers {list(self.teachers)}")
 
 
 def tasks_declaring(registry: Any, attr: str) -> list[Any]:

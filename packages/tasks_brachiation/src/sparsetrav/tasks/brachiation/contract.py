@@ -13,7 +13,7 @@ where the traverse would be):
 * ``jump_down`` — **Down**: after the trigger, landed upright with the hooks free
   (``landed_upright``) ``DOWN_HOLD_S`` in a row.
 
-The traverse student (:data:`TRAVERSE_STUDENT`): phase ``i`` is taught by the
+The traverse student (:data:`TRAVERSE_STUDENT`): each phase is taught by the
 teacher task of the same name. Every ladder task emits the same groups with the
 same layout (proprio 300, command 3: goal xy in the base yaw frame and trigger,
 privileged 99: 8 bar slots x :data:`BAR_SLOT`, contacts, base velocity, voltage,
@@ -92,6 +92,6 @@ def first_bar_goal_command(obs: TensorDict) -> TensorDict:
 
 
 TRAVERSE_STUDENT = StudentRecipe(
-    teachers=Traverse.phases,
+    teachers={phase: phase for phase in Traverse.phases},
     teacher_inputs={Traverse.phases[JUMP_UP]: first_bar_goal_command},
     aux_centerline=True)

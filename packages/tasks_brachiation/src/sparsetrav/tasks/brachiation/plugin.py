@@ -12,6 +12,7 @@ from sparsetrav.tasks.brachiation.contract import (
 )
 from sparsetrav.tasks.brachiation.jump_down import JumpDown, JumpDownConfig
 from sparsetrav.tasks.brachiation.jump_up import JumpUp, JumpUpConfig
+from sparsetrav.tasks.brachiation.suite_part import TraverseTable
 from sparsetrav.tasks.brachiation.terrain.ladder import LadderConfig, LadderTerrain
 from sparsetrav.tasks.brachiation.traverse import Traverse, TraverseConfig
 
@@ -63,5 +64,6 @@ def register_tasks() -> list[TaskSpec]:
                  summary="student: jump-up -> brachiate -> jump-down with a phase detector "
                          "choosing the active teacher and reward block",
                  config=TraverseConfig, factory=Traverse,
-                 backend_parity=_BESIDE_POSTS, student=TRAVERSE_STUDENT),
+                 backend_parity=_BESIDE_POSTS, student=TRAVERSE_STUDENT,
+                 suite_part=TraverseTable()),
     ]

@@ -12,6 +12,7 @@ import torch
 
 from sparsetrav.core.evaluate.scoring import DuckingScorer
 from sparsetrav.core.plugins import StudentRecipe, TeacherSuccess
+from sparsetrav.tasks.ducking.ducking import DuckingTask
 
 
 class DuckingEpisodeScorer:
@@ -29,4 +30,4 @@ class DuckingEpisodeScorer:
 
 DUCKING_SUCCESS = TeacherSuccess(
     "goal reached with no upper-body obstacle contact in the episode", DuckingEpisodeScorer)
-DUCKING_STUDENT = StudentRecipe(teachers=("ducking",))
+DUCKING_STUDENT = StudentRecipe(teachers={DuckingTask.phases[0]: "ducking"})

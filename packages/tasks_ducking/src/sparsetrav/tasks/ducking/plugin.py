@@ -5,6 +5,7 @@ from __future__ import annotations
 from sparsetrav.core.plugins import BackendParity, TaskSpec, TerrainSpec, hookimpl
 from sparsetrav.tasks.ducking.contract import DUCKING_STUDENT, DUCKING_SUCCESS
 from sparsetrav.tasks.ducking.ducking import DuckingConfig, DuckingTask
+from sparsetrav.tasks.ducking.suite_part import DuckingTable
 from sparsetrav.tasks.ducking.terrain.overhead_bars import OverheadBarsConfig, OverheadBarsTerrain
 
 
@@ -38,5 +39,6 @@ def register_tasks() -> list[TaskSpec]:
                                          overrides=("task.terrain_variants=2",)),
             success=DUCKING_SUCCESS,
             student=DUCKING_STUDENT,
+            suite_part=DuckingTable(),
         )
     ]

@@ -177,15 +177,15 @@ def load_phase_teacher(teachers: Mapping[str, str | pathlib.Path], task: str,
                          f"{' '.join(f'--teacher {p}=RUN' for p in want)} ({detail})")
     if recipe is None:
         recipe = student_recipe(task)
-    if recipe is not None and len(recipe.teachers) != len(names):
-        raise ValueError(f"task {task!r} declares {len(recipe.teachers)} teacher tasks "
-                         f"(StudentRecipe.teachers={recipe.teachers}) for its {len(names)} "
-                         f"phases {names}: declare one per phase")
+    if recipe is not None and list(recipe.teachers) != names:
+        raise ValueError(f"task {task!r} declares teachers for phases {list(recipe.teachers)} "
+                         f"(StudentRecipe.teachers) but has phases {names}: declare one per "
+                         "phase, in phase order")
     inputs = {} if recipe is None else recipe.teacher_inputs
     models, adapters, maps = [], [], []
-    for i, p in enumerate(names):
+    for p in names:
         adapter = inputs.get(p)
-        expect = (recipe.teachers[i] if recipe is not None
+        expect = (recipe.teachers[p] if recipe is not None
                   else p if len(names) > 1 else task)
         models.append(load_teacher(given[p], obs, num_actions, p, adapter, expect_task=expect))
         adapters.append(adapter)
