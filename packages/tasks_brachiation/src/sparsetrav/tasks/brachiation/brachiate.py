@@ -13,17 +13,13 @@ Curriculum
     the base came within ``goal_radius`` of the goal while hanging (both hooks
     loaded, feet free) with a hook on the goal bar, at some step of the
     episode: the sim-to-sim suite's "Brach" (the traverse task's jump-down
-    trigger). The goal-bar hook is a session-7 addition: at level 0 the bars are
-    0.25-0.30 m apart, so a base swung 0.10-0.15 m forward under bar 0 was
-    "at the goal"; two thirds of the session-6/7 policies' goal reaches were
-    such swings (64 envs, mean actions, level 0: reached 8.1 % / 23.8 % of the
-    episodes, with a hook loaded on the goal bar 2.0 % / 8.3 %). Until session 6 it was the
-    base at the goal at the episode's end with a hook on a bar, which also
-    asked for 10 s of hanging on after the goal. The goal's
-    distance in bars also grows with the level (``goal_curriculum``; our
-    addition): at level 0 the goal is the next bar, one swing away. With
-    goals up to six bars away from the start no episode succeeded in 4 M steps
-    (2026-12-13), so the level never moved.
+    trigger). The hook on the goal bar is what makes it a reach: at level 0 the
+    bars are 0.25-0.30 m apart, so a base swung 0.10-0.15 m forward under bar 0
+    is already within the radius. The goal's distance in bars also grows with
+    the level (``goal_curriculum``; our addition): at level 0 the goal is the
+    next bar, one swing away. With goals up to six bars from the start no
+    success, hence no promotion, is possible before the policy can swing
+    several bars.
 
 Reward block (paper's table, "Task: brachiation"). The paper defers to AME-2's
 position-conditioned formulation; what we use:
@@ -37,22 +33,16 @@ term (weight, per second × dt or per event): definition
 - progress_hand_l, progress_hand_r (5 each, per event): +1 per 2 cm of new
   closest approach of each hook's cup line to a seat on the *goal bar*: the 3-D
   distance to the bar's axis beyond the cup offset, 0 once seated
-  (:meth:`Brachiate.hook_to_goal_bar`). Until session 7 it was the hook's planar
-  distance to the goal point, the bar's centre: that stops falling at the
-  hook's lateral offset (~0.2 m) and pays nothing for lowering the hook onto
-  the bar. The session-6 policy (15.7 M steps) had learnt what that paid: at
-  level 0 it let go of the right hook and swung on the left until its base was
-  within the goal radius (median closest approach 0.114 m, 135 episodes), but
-  put the right hook on the next bar in 8 % of its episodes and both hooks in
-  none, and the goal counts only while hanging by both.
+  (:meth:`Brachiate.hook_to_goal_bar`), not the planar distance to the bar's
+  centre: that stops falling at the hook's lateral offset (~0.2 m) and pays
+  nothing for lowering the hook onto the bar, while the goal counts only
+  while hanging by both hooks.
 - stagnation (−200, per event): 1 on the step the episode ends by stagnation.
 - fall (−400, per event; NOT in the paper's table): 1 on the step the robot drops
-  off. Without it, and with progress paid in free fall, PPO learned to fling the
-  hooks at the goal and drop (30-min run, 2026-12-13): progress now pays only
-  while a hook holds a bar. Dropping off costs twice what stagnating costs: at
-  −200 each, hanging still until stagnation and flinging the hooks ended the same,
-  and the session-4 run dropped off in 81 % of its episodes (terms at 2.6 M
-  steps); a hook held must be worth more than a hook thrown.
+  off. With progress paid only while a hook holds a bar, flinging the hooks at
+  the goal and dropping off earns nothing. Dropping off costs twice what
+  stagnating costs: at −200 each, hanging still until stagnation and flinging
+  the hooks end the same; a hook held must be worth more than a hook thrown.
 
 Free lunch (``hand_progress="trailing"``, our addition; the default "each"
 is the above). Each hook earns its own approach, so the leading hook's swing
@@ -72,11 +62,9 @@ Goal tracking is dense and always on (no time gate); progress counts from
 the reset distance (:mod:`~sparsetrav.tasks.brachiation.progress`).
 Stagnation: no point (base or either hand) has gained a progress step for
 ``stagnation_s`` while the base is farther than ``goal_radius`` from the goal,
-before the goal was reached. Until session 7 it also ended episodes that had
-reached the goal and then hung on just outside the radius (no approach is left
-to gain once there): the failure erased the success (an episode that ends in a
-failure is no success), so the session-6 policy reached the goal while hanging
-in 12.5 % of its level-0 episodes (232, mean actions) and succeeded in 0.9 %.
+before the goal was reached: once there, no approach is left to gain, and a
+stagnation after the goal would be a failure that erases the success (an
+episode that ends in a failure is no success).
 Failures: ``stagnation``; ``fell`` (base below ``fall_height``, or a foot on
 something while neither hook touches a bar: dropped off).
 """
@@ -202,8 +190,8 @@ class Brachiate(LadderTask):
 
     def bookkeep(self, env) -> None:
         # Progress pays only while a hook holds a bar: approach gained in free fall is
-        # collected only once the robot is hooked again (the first 30-min PPO run learned
-        # to fling its hands at the goal and drop off, 2026-12-13).
+        # collected only once the robot is hooked again, so flinging the hands at the goal
+        # and dropping off pays nothing.
         at_bar = self.contacts.hand_at_bar
         holding = at_bar.all(dim=1) if self.config.progress_both_hooks else at_bar.any(dim=1)
         self.progress.update(self.tracked_distance(env), active=holding)

@@ -37,8 +37,8 @@ term (weight, per second × dt or per event): definition
   until the release, mean over hooks of clip((d_hand − grasp_radius) /
   ``release_clearance_m``, 0, 1), d_hand = hook cup to nearest bar axis: a
   gradient toward unhooking. Passive hooks only come off a bar by a deliberate
-  lift; with landing paid only after the release, a run resumed from the
-  standing-hooked policy (see below) found no release in 190 iterations.
+  lift, and with landing paid only after the release nothing else pays for
+  the lift before it happens.
 - release_turn (2, × dt; NOT in the paper's table): after the trigger and until
   the release, mean over hooks of acos(|n_plate · a_bar|) / 90°, the angle of
   the hook plate's normal to the axis of the bar it is nearest (0 while the
@@ -53,11 +53,10 @@ term (weight, per second × dt or per event): definition
 
 Landing and root height pay only after the release (trigger on, then no hook at
 any bar at some step since), which gives the trigger its meaning: before it,
-the block pays nothing for leaving the bar. Gating them on the trigger alone
-(until 2026-12-13) let the lowest ladders (1.6 m) pay both terms to a robot
-standing under the bar with its hooks still on it; the 5 M-step run settled
-there (feet down, upright, at standing height, hooks on: 0 % stable landings). Failures:
-``out_of_bounds``; ``fell`` (base below ``fall_height``).
+the block pays nothing for leaving the bar. Gated on the trigger alone, the
+lowest ladders (1.6 m) would pay both terms to a robot standing under the bar
+with its hooks still on it (feet down, upright, at standing height, no
+landing). Failures: ``out_of_bounds``; ``fell`` (base below ``fall_height``).
 
 Free lunch (``landing_hooks_free``, our addition, off by default). "Released"
 latches on one step with no hook at a bar, so a robot that lets go and hooks

@@ -20,16 +20,15 @@ Curriculum
     hanging (both hooks at a bar and loaded, no foot in contact) for
     ``success_hang_s`` in a row at some point of the episode: the sim-to-sim
     suite's "Up" (``core.evaluate.scoring``), so the curriculum advances on what
-    the evaluation scores. Stillness is not part of it: until session 6 success
-    also asked for base speed < ``still_speed`` for 1 s, which no jump-up run
-    reached in 8 M steps (a scripted hang swings at up to 1.4 m/s), so the
-    level never left 0; the hang bonus still pays the stable hang.
+    the evaluation scores. Stillness is not part of it: after the jump the body
+    swings under the bar (a scripted hang: up to 1.4 m/s), so a still hang is
+    too rare to promote on; the hang bonus pays the stable hang.
     Added to the paper's: a start curriculum. The paper's initial base pose spread
     (±0.5 m) around a start 0.35 m behind the bar asks a standing robot to walk
     and hop to the bar before any hang can pay. At level 0 the robot starts at
     ``start_x_easy`` (the raised hooks reach the bar: with zero action both hooks
     touch a level-0 bar in 46 % of the steps, against 6 % from ``start_x``;
-    measured 2026-12-13, 16 envs, no position spread) with ``start_spread_easy``
+    16 envs, no position spread) with ``start_spread_easy``
     of the spread; both move linearly to the paper's values by
     ``start_ramp_level``. With the curriculum off (evaluation: all levels 1) the
     start is the paper's.
@@ -57,9 +56,8 @@ term (weight, per second × dt or per event): definition
 - fall (−200, per event; NOT in the paper's table): 1 on the step the base drops
   below ``fall_height``. The limit terms cost something every step, while the
   progress events are collected in the first second; without a price on
-  falling, the first 30-min run (2026-12-13) learned to lunge at the bar and
-  fall after 1.3 s (episode length plateau 65 steps). Ducking carries the same
-  −200 in the paper.
+  falling, a lunge at the bar that collects the progress and falls pays more
+  than standing. Ducking carries the same −200 in the paper.
 
 Free lunch (``progress_feet_free_s``, our addition, off by default). The start
 has the arms down and the nominal pose raises them, so zero action swings the

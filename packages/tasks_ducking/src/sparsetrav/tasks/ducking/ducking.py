@@ -65,8 +65,7 @@ Curriculum
     way from the start to the goal described above (g = 1 from level 1). Our
     addition, not AME-2's: with the full distance (2–5 m) at level 0 no
     success is possible before the teacher walks, so the curriculum could not
-    move during the first millions of steps (2026-12-13 runs: 4.4 M steps,
-    level 0); at level 0 the goal is about one step away.
+    move; at level 0 the goal is about one step away.
 """
 
 from __future__ import annotations
