@@ -42,24 +42,28 @@ def test_the_plugin_encoder_builds_a_student_that_runs():
     assert actions.shape == (3, 23) and torch.isfinite(actions).all()
 
 
-def test_a_one_iteration_distill_with_the_plugin_encoder(tmp_path):
+def test_distill_takes_both_by_name_for_a_one_iteration_run_and_exports(tmp_path):
+    from sparsetrav.core.config import load_yaml
     from sparsetrav.core.learn.distill.distill_config import DistillConfig
-    from sparsetrav.core.learn.distill.runner import distill
     from sparsetrav.core.learn.teacher import train_teacher
     from sparsetrav.core.learn.train_config import TrainConfig
 
     teacher = train_teacher(TrainConfig(task="ducking", num_envs=2, iterations=1,
                                         num_steps_per_env=4, task_overrides=("lidar=false",)),
                             tmp_path / "teacher", progress=False)["run_dir"]
-    cfg = DistillConfig(task="ducking", teachers={"ducking": str(teacher)}, encoder="mean_pool",
-                        aux_centerline=False, num_envs=2, num_steps_per_env=4,
-                        gradient_length=4, distill_iterations=1, warmup_iterations=0,
-                        ppo_iterations=0)
-    summary = distill(cfg, tmp_path / "distill", progress=False)
-    assert summary["iterations"] == 1 and summary["last"]["bc"] >= 0
-    ck = torch.load(summary["checkpoint"], weights_only=False)
-    assert ck["config"]["encoder"] == "mean_pool"
+    tiny = [x for kv in ("num_steps_per_env=4", "gradient_length=4", "distill_iterations=1",
+                         "warmup_iterations=0", "ppo_iterations=0") for x in ("--set", kv)]
+    result = CliRunner().invoke(distill_cmd, [
+        "--task", "ducking", "--teacher", f"ducking={teacher}", "--encoder", "mean_pool",
+        "--actuator-model", "torque_cap", "--num-envs", "4", "--out", str(tmp_path / "d"),
+        *tiny])
+    assert result.exit_code == 0, result.output
+    (run,) = (tmp_path / "d").iterdir()
+    cfg = load_yaml(DistillConfig, run / "config.yaml")
+    assert cfg.encoder == "mean_pool" and "actuator_models=[torque_cap]" in cfg.env_overrides
+    ck = torch.load(run / "model_0.pt", weights_only=False)
     assert "fusion.encoder.linear.weight" in ck["student_state_dict"]
+    assert {"policy.onnx", "policy.ts"} <= {p.name for p in (run / "export").iterdir()}
 
 
 def test_an_unknown_encoder_fails_in_one_line_listing_the_registered_ones():
