@@ -1,14 +1,14 @@
 """A fading upright torque on the floating base: a curriculum of assistance for standing tasks.
 
-Why it exists (measured 2026-12-13, ``docs/decisions.md``): at the gains the
+Why it exists (measured, ``docs/decisions.md``): at the gains the
 PM-01's policies run (vendor walking gains, ankle kp 30 N·m/rad) the zero-action
 stance is open-loop unstable. Gravity tips the robot about its ankles with a
 stiffness m·g·h ≈ 42 kg · 9.81 m/s² · 0.75 m ≈ 310 N·m/rad, the two ankle PDs
 resist with 2 · 30 = 60 N·m/rad, and under the paper's domain randomization
 the robot falls in 0.6–1.1 s whatever the ankle gains (even kp 200 on ankles,
 hips and knees: 44 falls in 32 envs × 5 s). A policy must learn active
-balance before it can collect any task reward, and on two CPU cores a 30-min
-run (2.5 M steps) spent all of it falling.
+balance before it can collect any task reward, which at the sample rates of a
+CPU run leaves nothing for the task.
 
 The remedy follows the virtual-assistant curriculum of Yu, Turk and Liu
 ("Learning Symmetric and Low-Energy Locomotion", SIGGRAPH 2018): an external

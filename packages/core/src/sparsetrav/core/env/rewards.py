@@ -11,10 +11,9 @@ counts) is handed back when its episode ends in a failure: the step that fails
 also pays ``forfeit`` = minus what those terms earned since the reset. Progress
 is re-earned after every reset, so without this a policy that lunges at the
 goal and falls collects the progress, pays the fall once, and starts again;
-with γ = 0.99 at 50 Hz a fall a second later is discounted to about half, and
-the 2026-12-13 teacher runs of jump-up, brachiation and ducking all settled on
-exactly that (progress 130–250 per episode against a −200 fall). With the
-forfeit, progress only counts if the robot is still up at the end.
+with γ = 0.99 at 50 Hz a fall a second later is discounted to about half, so
+progress of 130–250 per episode outweighs a −200 fall. With the forfeit,
+progress only counts if the robot is still up at the end.
 """
 
 from __future__ import annotations

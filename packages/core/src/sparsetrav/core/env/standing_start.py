@@ -3,7 +3,7 @@ the floor.
 
 The paper's initial joint offsets (±0.2 rad on every joint) applied to a standing
 keyframe at its base height leave most starts with a sole 1-4 cm inside the floor
-(99 of 128 jump-up starts over 1 cm, 92 of 128 ducking starts; 2026-12-14) and some
+(99 of 128 jump-up starts over 1 cm, 92 of 128 ducking starts) and some
 with the two feet or a foot and a shin inside each other (up to 5 cm; 21 and 15 of
 128 over 5 mm), so the first substeps are the contact solver pushing solids apart
 rather than the robot standing. :func:`settle_standing_start` redraws the joint

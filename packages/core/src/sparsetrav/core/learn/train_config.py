@@ -12,13 +12,11 @@ from sparsetrav.core.learn.exploration import ExplorationConfig, algorithm_confi
 class PPOConfig:
     """rsl-rl PPO settings.
 
-    A fixed learning rate by default. Under rsl-rl's adaptive schedule (1e-3,
-    desired KL 0.01) every teacher run of 2026-12-13 ended nearly every
-    iteration at the schedule's floor, 1e-5, for 700–800 iterations: no
-    learning. Measured on the 4.4 M-step ducking checkpoint, one update (5
-    epochs × 4 mini-batches, 256 envs × 24 steps) moves the policy by a KL of
-    0.003 at 1e-5, 0.010 at 1e-4 and 0.025 at 3e-4 (over the whole update; the
-    adaptive rule reacts to each mini-batch's KL). ``schedule=adaptive`` is
+    A fixed learning rate by default. rsl-rl's adaptive schedule (1e-3, desired
+    KL 0.01) reacts to each mini-batch's KL and at these batch sizes sits at its
+    floor, 1e-5, where nothing is learnt: one update (5 epochs × 4 mini-batches,
+    256 envs × 24 steps) moves the policy by a KL of 0.003 at 1e-5, 0.010 at
+    1e-4 and 0.025 at 3e-4 (over the whole update). ``schedule=adaptive`` is
     still available, e.g. for larger batches.
     """
 
@@ -41,8 +39,8 @@ class PolicyConfig:
     actor_hidden: tuple[int, ...] = (256, 128, 128)
     critic_hidden: tuple[int, ...] = (256, 128, 128)
     activation: str = "elu"
-    # 1.0 x action scale 0.25 rad on 23 joints never came down in 800 iterations and
-    # topples the standing robot; 0.5 keeps exploring (2026-12-13 runs).
+    # 1.0 x action scale 0.25 rad on 23 joints does not come down in training and topples
+    # the standing robot; 0.5 keeps exploring.
     init_std: float = 0.5
     obs_normalization: bool = True
     # Teachers are privileged: no lidar; the student gets it at distillation.

@@ -46,9 +46,9 @@ class SimConfig:
     cuda_graph: bool = True
     # A state with any |qvel| above this [rad/s or m/s] is diverged physics, like a
     # non-finite one: the PM-01's joints are limited to 26-35 rad/s, so 200 is far beyond
-    # anything the robot does. A blown-up jump-up env (2026-12-13) reached finite but
-    # absurd velocities and paid -8e5 per second in limit penalties, one iteration's mean
-    # episode reward -39 000; such a step is ended and its reward dropped (vec_env).
+    # anything the robot does. A blown-up env can stay finite at absurd velocities, whose
+    # limit penalties (-8e5 per second) swamp an iteration's rewards; such a step is
+    # ended and its reward dropped (vec_env).
     max_qvel: float = 200.0
 
     def __post_init__(self) -> None:

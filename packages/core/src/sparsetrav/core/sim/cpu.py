@@ -107,8 +107,8 @@ class CpuBackend(SimBackend):
     def failed_envs(self) -> torch.Tensor:
         """Envs whose last call failed, or whose state MuJoCo reset since the previous
         call. MuJoCo answers a bad qpos, qvel or qacc by resetting that MjData to the
-        model's defaults and counting a warning, with status 0: a blown-up jump-up env
-        (2026-12-13) went on from the default pose at the origin, inside the ladder."""
+        model's defaults and counting a warning, with status 0: a blown-up env would go
+        on from the default pose at the origin (for the ladder tasks, inside the ladder)."""
         counts = self._batch.warning[:, _RESET_WARNINGS, 1].sum(axis=1)
         rose = counts > self._reset_warnings
         self._reset_warnings = counts.copy()

@@ -3,8 +3,8 @@
 The paper's ±0.5 m initial base spread around a start 0.35 m behind the first
 bar overlaps the two posts that carry the rails to the floor (0.3 m before the
 first bar, just outside the bar ends): at level 1 a fifth of the jump-up starts
-had the robot inside a post, up to 8 cm deep (27 of 128 envs, 2026-12-14), so
-those episodes began with MuJoCo pushing the robot out of a solid. Such a start
+have the robot inside a post, up to 8 cm deep (27 of 128 envs), so those
+episodes would begin with MuJoCo pushing the robot out of a solid. Such a start
 is moved sideways, between the posts, until every robot geom beside a post
 clears it by ``margin``; where the robot is wider than the gap (a wide stance on
 a 0.7 m ladder), it moves along x to the nearer side of the posts instead. Every
