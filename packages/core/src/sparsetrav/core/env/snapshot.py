@@ -121,15 +121,22 @@ def restore_env(env: Any, snapshot: dict[str, Any]) -> None:
     """Put ``env`` (built with the same config) back into the state of ``snapshot``.
 
     Raises ``ValueError`` naming the entries that do not match (another task,
-    config or project version built the env) rather than restoring half of it.
+    config or project version built the env) rather than restoring half of it;
+    an entry that is ``None`` on the side that has it (an optional field left
+    unset) is no mismatch.
     """
     env.backend.load_state_dict(snapshot["backend"])
     leaves = _leaves(env, skip=(env.backend,))
     saved = snapshot["objects"]
-    missing, extra = sorted(set(saved) - set(leaves)), sorted(set(leaves) - set(saved))
+    # An entry that is None on one side only is an optional field one version has and
+    # the other lacks, unset (e.g. a per-env state its setting leaves off): there is
+    # nothing to restore, so a state file written before (or after) it still fits.
+    missing = sorted(k for k in set(saved) - set(leaves) if saved[k] is not None)
+    extra = sorted(k for k in set(leaves) - set(saved) if leaves[k][2] is not None)
     if missing or extra:
         raise ValueError(
             "env snapshot does not fit this env (built from another config or version): "
             f"saved but not here {missing[:5]}, here but not saved {extra[:5]}")
     for path, (owner, key, current) in leaves.items():
-        _restore(path, owner, key, current, saved[path])
+        if path in saved:
+            _restore(path, owner, key, current, saved[path])
