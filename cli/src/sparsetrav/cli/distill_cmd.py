@@ -47,8 +47,8 @@ def export_student_of_run(run) -> dict:
               show_default=True, help="Lidar encoder of the student (a registered encoder).")
 @actuator_model_option
 @click.option("--aux-centerline/--no-aux-centerline", default=None,
-              help="Centerline auxiliary loss [default: on where the task has an aux target "
-                   "(traverse), off otherwise].")
+              help="Centerline auxiliary loss [default: as the task's plugin declares "
+                   "(StudentRecipe.aux_centerline: on for traverse), off otherwise].")
 @click.option("--num-envs", type=int, default=64, show_default=True)
 @click.option("--seed", type=int, default=0, show_default=True)
 @click.option("--set", "overrides", multiple=True, metavar="KEY=VALUE",
@@ -70,7 +70,13 @@ def distill(teachers: tuple[str, ...], task: str, encoder: str, actuator_models:
     from sparsetrav.core.learn.distill.runner import distill as run_distill
 
     if aux_centerline is None:
-        aux_centerline = task == "traverse"
+        from sparsetrav.core.learn.distill.phase_teachers import student_recipe
+
+        try:
+            recipe = student_recipe(task)
+        except PluginError as exc:
+            raise click.ClickException(str(exc)) from exc
+        aux_centerline = recipe is not None and recipe.aux_centerline
     try:
         cfg = apply_run_overrides(DistillConfig(task=task, teachers=parse_teachers(teachers),
                                                 encoder=encoder, aux_centerline=aux_centerline,

@@ -31,6 +31,9 @@ def split_overrides(overrides: Sequence[str]) -> tuple[list[str], list[str]]:
 def make_env(task_name: str, num_envs: int | None = None, overrides: Sequence[str] = (),
              registry: Registry | None = None) -> SparsetravEnv:
     registry = registry or get_registry()
+    if not task_name:
+        raise ValueError(f"no task given: name a registered task (one of "
+                         f"{', '.join(registry.names('task'))}), e.g. TrainConfig.task")
     spec = registry.get("task", task_name)
     task_over, env_over = split_overrides(overrides)
     task_cfg = apply_overrides(spec.default_config(), task_over, prefix="task.")

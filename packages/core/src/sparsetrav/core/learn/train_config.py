@@ -52,7 +52,9 @@ class PolicyConfig:
 
 @dataclass(frozen=True)
 class TrainConfig:
-    task: str = "brachiate"
+    task: str = ""
+    """The registered task to train; required to build an env (``sparsetrav train TASK``
+    sets it; core has no default task)."""
     num_envs: int = 256
     iterations: int = 100
     seed: int = 0

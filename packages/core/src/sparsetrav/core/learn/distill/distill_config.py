@@ -61,10 +61,12 @@ class DistillPPOConfig(PPOConfig):
 
 @dataclass(frozen=True)
 class DistillConfig:
-    task: str = "traverse"
+    task: str = ""
+    """The registered student task (one that declares ``TaskSpec.student``); required
+    (``sparsetrav distill --task`` sets it; core has no default task)."""
     teachers: dict[str, str] = field(default_factory=dict)
-    """Phase name -> teacher run folder (``sparsetrav train``). A single-phase task (ducking)
-    takes its teacher under the task's name or its phase's name."""
+    """Phase name -> teacher run folder (``sparsetrav train``). A single-phase task takes
+    its teacher under the task's name or its phase's name."""
     num_envs: int = 64
     seed: int = 0
     num_steps_per_env: int = 24
