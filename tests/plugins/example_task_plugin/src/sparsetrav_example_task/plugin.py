@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sparsetrav.core.plugins import TerrainSpec, hookimpl
+from sparsetrav.core.plugins import TaskSpec, TerrainSpec, hookimpl
 
 
 @dataclass(frozen=True)
@@ -59,3 +59,18 @@ class SteppingStones:
 def register_terrains():
     return [TerrainSpec(name="stepping_stones", summary="Example plugin: a row of random stones",
                         config=SteppingStonesConfig, factory=SteppingStones)]
+
+
+@hookimpl
+def register_tasks():
+    # Imported here: the task module builds on the terrain defined above.
+    from sparsetrav_example_task.stone_walk import StoneWalk, StoneWalkConfig
+    from sparsetrav_example_task.stone_walk_contract import (
+        STONE_WALK_STUDENT,
+        STONE_WALK_SUCCESS,
+        StonesTable,
+    )
+
+    return [TaskSpec(name="stone_walk", summary="Example plugin: walk to a goal among the stones",
+                     config=StoneWalkConfig, factory=StoneWalk, success=STONE_WALK_SUCCESS,
+                     student=STONE_WALK_STUDENT, suite_part=StonesTable())]
