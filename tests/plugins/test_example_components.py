@@ -3,6 +3,8 @@ the command line, like the built-in ones (``sparsetrav_example_task.components``
 
 from __future__ import annotations
 
+import json
+
 import torch
 from click.testing import CliRunner
 
@@ -130,3 +132,6 @@ def test_plugins_says_where_each_kind_is_chosen():
     assert "actuator_model:" in out and "--actuator-model" in out
     only = CliRunner().invoke(plugins_cmd, ["--kind", "encoder"])
     assert "mean_pool" in only.output and "actuator_model:" not in only.output
+    data = json.loads(CliRunner().invoke(plugins_cmd, ["--json"]).output)
+    assert set(data["uses"]) == {r["kind"] for r in data["plugins"]}
+    assert data["uses"]["encoder"].startswith("distill's student encoder")

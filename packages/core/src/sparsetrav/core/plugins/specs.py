@@ -105,14 +105,28 @@ class SensorSpec(Spec):
 
 @dataclass(frozen=True)
 class ActuatorModelSpec(Spec):
-    """An actuator-limit model (DC-motor envelope, battery sag, thermal, ...)."""
+    """An actuator-limit model (DC-motor envelope, battery sag, thermal, ...).
+
+    ``factory(params, num_envs=, joints=, dt=, device=, dtype=)`` builds the model
+    from an instance of ``config`` (a frozen dataclass with an ``enabled`` field).
+    Core registers the pipeline's built-in stages; any other name is a
+    :class:`sparsetrav.core.actuation.TorqueLimitModel`, added by
+    ``env.actuator_models`` / ``--actuator-model`` (see
+    :mod:`sparsetrav.core.actuation.torque_limit`).
+    """
 
     KIND: ClassVar[str] = "actuator_model"
 
 
 @dataclass(frozen=True)
 class EncoderSpec(Spec):
-    """A perception encoder for the student policy."""
+    """A perception encoder for the student policy, chosen by distill's ``encoder``.
+
+    ``factory(config)`` returns an ``nn.Module`` with an int ``feature_dim`` (F) and a
+    bool ``uses_proprio``; ``forward(grid (B, A, E, 4), proprio (B, P))`` gives
+    ``(B, F)``. The student fills the config's ``grid_shape`` and ``proprio_dim``
+    fields where it has them.
+    """
 
     KIND: ClassVar[str] = "encoder"
 
