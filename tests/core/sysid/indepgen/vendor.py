@@ -1,13 +1,21 @@
-"""PM-01 vendor facts the generator uses (from the vendor's example settings and datasheet).
+"""PM-01 vendor facts the generator uses, read from the hardware package's data file.
 
-Joint order per limb: left leg, right leg (hip pitch, hip roll, hip yaw, knee,
-ankle pitch, ankle roll), waist yaw, left arm, right arm (shoulder pitch, roll,
-yaw, elbow pitch, elbow yaw), head yaw. Stand gains are the vendor's PD stand
-example (kp, kd per limb); actuator classes: high torque 164 N·m / 26.3 rad/s,
-low torque 61 N·m / 35.2 rad/s.
+``sparsetrav/hardware/pm01/data/pm01.json`` is the robot's transcription of the
+vendor's files (example settings and datasheet), the file the robot plugin reads
+too; the generator parses it here with its own code (no finder or robot-plugin
+code). Joint order per limb: left leg, right leg (hip pitch, hip roll, hip yaw,
+knee, ankle pitch, ankle roll), waist yaw, left arm, right arm (shoulder pitch,
+roll, yaw, elbow pitch, elbow yaw), head yaw. Stand gains are the vendor's PD
+stand example (``S4_pd_stand_kp`` / ``_kd``, per limb), the default pose its RL
+walking default (``S4_rl_walking_default_joint_q``); actuator classes
+(``actuator_classes``): high torque 164 N·m / 26.3 rad/s, low torque 61 N·m /
+35.2 rad/s.
 """
 
 from __future__ import annotations
+
+import json
+from importlib import resources
 
 import numpy as np
 
@@ -20,18 +28,32 @@ JOINTS = (
     "J20_SHOULDER_YAW_R", "J21_ELBOW_PITCH_R", "J22_ELBOW_YAW_R", "J23_HEAD_YAW",
 )
 
-_LEG_KP, _LEG_KD = [200, 200, 380, 450, 400, 200], [5, 5, 5, 5, 2, 2]
-KP = np.array(_LEG_KP * 2 + [200] + [250] * 10 + [100], dtype=float)
-KD = np.array(_LEG_KD * 2 + [1] + [1] * 10 + [1], dtype=float)
+_FACTS = json.loads(resources.files("sparsetrav.hardware.pm01").joinpath(
+    "data", "pm01.json").read_text(encoding="utf-8"))
+_CONTROL = _FACTS["control_reference"]
 
-_LEG_Q = [-0.06, 0.0, 0.0, 0.12, -0.06, 0.0]
-DEFAULT_Q = np.array(_LEG_Q * 2 + [0.0] + [0.0, 0.15, 0.0, -0.25, 0.0]
-                     + [0.0, -0.15, 0.0, -0.25, 0.0] + [0.0])
 
-_HIGH = {"J00", "J01", "J03", "J06", "J07", "J09"}
+def _by_limb(groups: dict, arms: tuple[str, str] = ("arm", "arm")) -> np.ndarray:
+    """Per-limb lists (leg for both legs; ``arms``: the left and right arm keys) in
+    JOINTS order."""
+    leg = groups["leg"]
+    values = [*leg, *leg, *groups["waist"], *groups[arms[0]], *groups[arms[1]],
+              *groups["head"]]
+    assert len(values) == len(JOINTS), len(values)
+    return np.array(values, dtype=float)
+
+
+KP = _by_limb(_CONTROL["S4_pd_stand_kp"])
+KD = _by_limb(_CONTROL["S4_pd_stand_kd"])
+DEFAULT_Q = _by_limb(_CONTROL["S4_rl_walking_default_joint_q"], ("left_arm", "right_arm"))
+
+_CLASSES = _FACTS["actuator_classes"]
+_HIGH = set(_CLASSES["high_torque"]["joints"])
 HIGH_TORQUE = np.array([n[:3] in _HIGH for n in JOINTS])
-EFFORT = np.where(HIGH_TORQUE, 164.0, 61.0)
-NO_LOAD_SPEED = np.where(HIGH_TORQUE, 26.3, 35.2)
+EFFORT = np.where(HIGH_TORQUE, float(_CLASSES["high_torque"]["effort_Nm"]),
+                  float(_CLASSES["low_torque"]["effort_Nm"]))
+NO_LOAD_SPEED = np.where(HIGH_TORQUE, float(_CLASSES["high_torque"]["velocity_rad_s"]),
+                         float(_CLASSES["low_torque"]["velocity_rad_s"]))
 
 LIMBS = {"left_leg": range(0, 6), "right_leg": range(6, 12), "waist": range(12, 13),
          "left_arm": range(13, 18), "right_arm": range(18, 23), "head": range(23, 24)}
