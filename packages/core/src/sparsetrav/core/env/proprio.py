@@ -34,6 +34,15 @@ def quat_yaw(quat: torch.Tensor) -> torch.Tensor:
     return torch.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
 
 
+def to_yaw_frame(vec: torch.Tensor, yaw: torch.Tensor) -> torch.Tensor:
+    """World vectors (N, ..., 2) or (N, ..., 3) in the frame turned by ``yaw`` (N,) [rad]
+    about world z; a third component (z) passes through unchanged."""
+    c = torch.cos(yaw).view(-1, *([1] * (vec.dim() - 2)))
+    s = torch.sin(yaw).view(-1, *([1] * (vec.dim() - 2)))
+    x, y = vec[..., 0], vec[..., 1]
+    return torch.stack([c * x + s * y, -s * x + c * y, *vec[..., 2:].unbind(-1)], dim=-1)
+
+
 def projected_gravity(base_quat: torch.Tensor) -> torch.Tensor:
     down = torch.zeros(base_quat.shape[0], 3, dtype=base_quat.dtype)
     down[:, 2] = -1.0

@@ -16,14 +16,6 @@ from sparsetrav.core.env.proprio import quat_yaw as yaw
 __all__ = ["CONTACT_THRESHOLD_N", "yaw"]
 
 
-def to_yaw_frame(vec: torch.Tensor, heading: torch.Tensor) -> torch.Tensor:
-    """World vectors (N, ..., 3) in the frame turned by ``heading`` (N,) about world z."""
-    c = torch.cos(heading).view(-1, *([1] * (vec.dim() - 2)))
-    s = torch.sin(heading).view(-1, *([1] * (vec.dim() - 2)))
-    x, y, z = vec.unbind(-1)
-    return torch.stack([c * x + s * y, -s * x + c * y, z], dim=-1)
-
-
 def uprightness(base_quat: torch.Tensor) -> torch.Tensor:
     """(N,) cosine of the base tilt: 1 upright, 0 lying, -1 upside down."""
     return -projected_gravity(base_quat)[:, 2]

@@ -15,9 +15,9 @@ import numpy as np
 import torch
 
 from sparsetrav.core.env.proprio import quat_yaw as yaw
+from sparsetrav.core.env.proprio import to_yaw_frame
 from sparsetrav.core.env.terrain_pool import TerrainPool
 from sparsetrav.core.sim.mirror import POLAR, mirror_vectors
-from sparsetrav.tasks.brachiation.geometry import to_yaw_frame
 from sparsetrav.tasks.brachiation.terrain.ladder import LadderConfig, LadderTerrain
 
 MAX_BARS = 8

@@ -79,6 +79,7 @@ import torch
 
 from sparsetrav.core.env.balance_assist import BalanceAssistConfig
 from sparsetrav.core.env.base_rewards import CONTACT_THRESHOLD_N
+from sparsetrav.core.env.proprio import to_yaw_frame
 from sparsetrav.core.env.randomization import perturb_initial_state
 from sparsetrav.core.env.rewards import RewardTerm
 from sparsetrav.core.env.standing_start import StandingStartProbe, settle_standing_start
@@ -185,13 +186,6 @@ def pool_levels(variants: int, distinct: int) -> np.ndarray:
 
 
 # -- small geometry helpers ---------------------------------------------------------------
-
-
-def to_yaw_frame(vec_xy: torch.Tensor, yaw: torch.Tensor) -> torch.Tensor:
-    """(N, 2) world planar vectors in the frame turned by (N,) yaw [rad]."""
-    cos, sin = torch.cos(yaw), torch.sin(yaw)
-    x, y = vec_xy[:, 0], vec_xy[:, 1]
-    return torch.stack([cos * x + sin * y, -sin * x + cos * y], dim=1)
 
 
 def wrap_angle(angle: torch.Tensor) -> torch.Tensor:
