@@ -27,8 +27,8 @@ def _types() -> Any:
     return typestore().types
 
 
-def header(stamp_ns: int, frame_id: str = "") -> Any:
-    t = _types()
+def header(stamp_ns: int, frame_id: str = "", store: Any = None) -> Any:
+    t = (store or typestore()).types
     stamp = t["builtin_interfaces/msg/Time"](sec=int(stamp_ns // 1_000_000_000),
                                              nanosec=int(stamp_ns % 1_000_000_000))
     return t["std_msgs/msg/Header"](stamp=stamp, frame_id=frame_id)
@@ -90,18 +90,19 @@ def string(text: str) -> Any:
     return _types()["std_msgs/msg/String"](data=str(text))
 
 
-def pointcloud(stamp_ns: int, xyz: np.ndarray, frame_id: str = "e1r") -> Any:
-    """Organized PointCloud2 from ``xyz`` ``(H, W, 3)`` (sensor frame, m; NaN = no return)."""
+def pointcloud(stamp_ns: int, xyz: np.ndarray, frame_id: str = "e1r", store: Any = None) -> Any:
+    """Organized PointCloud2 from ``xyz`` ``(H, W, 3)`` (sensor frame, m; NaN = no return),
+    built from ``store``'s types (default: :func:`typestore`)."""
     xyz = np.asarray(xyz)
     if xyz.ndim != 3 or xyz.shape[-1] != 3:
         raise ValueError(f"lidar frame of shape {xyz.shape}: expected (H, W, 3) x y z")
-    t = _types()
+    t = (store or typestore()).types
     height, width = xyz.shape[:2]
     fields = [t["sensor_msgs/msg/PointField"](name=n, offset=4 * i, datatype=_FLOAT32, count=1)
               for i, n in enumerate("xyz")]
     data = np.ascontiguousarray(xyz, dtype="<f4").reshape(-1).view(np.uint8).copy()
     return t["sensor_msgs/msg/PointCloud2"](
-        header=header(stamp_ns, frame_id), height=height, width=width, fields=fields,
+        header=header(stamp_ns, frame_id, store), height=height, width=width, fields=fields,
         is_bigendian=False, point_step=12, row_step=12 * width, data=data, is_dense=False)
 
 

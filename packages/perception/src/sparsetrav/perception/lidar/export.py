@@ -21,18 +21,15 @@ from typing import Any
 
 import numpy as np
 
-from sparsetrav.core.logs.messages import pointcloud_xyz
+from sparsetrav.core.logs.messages import pointcloud, pointcloud_xyz, typestore
+from sparsetrav.core.logs.topics import LIDAR_POINTS, TOPIC_TYPES
 
-CLOUD_TYPE = "sensor_msgs/msg/PointCloud2"
+# The codec is the log's (core.logs.messages); typestore is re-exported from there.
+__all__ = ["CLOUD_TYPE", "DEFAULT_FRAME_ID", "deserialize", "frame_to_pointcloud2",
+           "pointcloud2_to_frame", "serialize", "typestore", "valid_points", "write_ply"]
+
+CLOUD_TYPE = TOPIC_TYPES[LIDAR_POINTS]
 DEFAULT_FRAME_ID = "e1r"
-_FLOAT32, _FLOAT64 = 7, 8  # sensor_msgs/PointField datatypes
-
-
-def typestore():
-    """The ROS 2 Humble typestore (rosbags; no ROS install needed)."""
-    from rosbags.typesys import Stores, get_typestore
-
-    return get_typestore(Stores.ROS2_HUMBLE)
 
 
 def _frame_array(frame: Any) -> np.ndarray:
@@ -47,20 +44,9 @@ def frame_to_pointcloud2(frame: Any, stamp_ns: int = 0, frame_id: str = DEFAULT_
                          store: Any = None) -> Any:
     """An organized PointCloud2 (A rows x E columns, x y z float32, NaN = no return)."""
     array = _frame_array(frame)
-    store = store or typestore()
-    types = store.types
-    height, width = array.shape[:2]
     xyz = array[..., :3].astype(np.float32)
     xyz[array[..., 3] < 0] = np.nan  # -1 in every channel marks no return
-    fields = [types["sensor_msgs/msg/PointField"](name=n, offset=4 * i, datatype=_FLOAT32,
-                                                   count=1) for i, n in enumerate("xyz")]
-    stamp = types["builtin_interfaces/msg/Time"](sec=int(stamp_ns // 1_000_000_000),
-                                                 nanosec=int(stamp_ns % 1_000_000_000))
-    header = types["std_msgs/msg/Header"](stamp=stamp, frame_id=frame_id)
-    data = np.ascontiguousarray(xyz, dtype="<f4").reshape(-1).view(np.uint8)
-    return types[CLOUD_TYPE](header=header, height=height, width=width, fields=fields,
-                             is_bigendian=False, point_step=12, row_step=12 * width,
-                             data=data.copy(), is_dense=False)
+    return pointcloud(stamp_ns, xyz, frame_id, store)
 
 
 def pointcloud2_to_frame(msg: Any, range_gate: tuple[float, float] | None = None,
