@@ -3,7 +3,8 @@
 import pytest
 import torch
 
-from sparsetrav.core.evaluate import DuckingScorer, TraverseScorer
+from sparsetrav.tasks.brachiation.scoring import TraverseScorer
+from sparsetrav.tasks.ducking.scoring import DuckingScorer
 
 DT = 0.02  # 50 Hz: 0.5 s = 25 steps
 UP, BRACH, DOWN = 0, 1, 2

@@ -6,8 +6,8 @@ from types import SimpleNamespace
 import pytest
 import torch
 
-from sparsetrav.core.evaluate.scoring import DOWN_HOLD_S, UP_HOLD_S
 from sparsetrav.core.evaluate.teacher_scoring import FirstEpisodeRecorder
+from sparsetrav.tasks.brachiation.scoring import DOWN_HOLD_S, UP_HOLD_S
 
 DT = 0.02
 N = 2

@@ -3,9 +3,7 @@
 from sparsetrav.core.evaluate.parts import Configuration, PartScorer, SuitePart
 from sparsetrav.core.evaluate.policies import resolve_policy
 from sparsetrav.core.evaluate.profile import ValidationProfile
-from sparsetrav.core.evaluate.scoring import DuckingScorer, TraverseOutcome, TraverseScorer
 from sparsetrav.core.evaluate.suite import Sim2SimConfig, run_parts, run_sim2sim
 
-__all__ = ["Configuration", "DuckingScorer", "PartScorer", "Sim2SimConfig", "SuitePart",
-           "TraverseOutcome", "TraverseScorer", "ValidationProfile", "resolve_policy",
-           "run_parts", "run_sim2sim"]
+__all__ = ["Configuration", "PartScorer", "Sim2SimConfig", "SuitePart", "ValidationProfile",
+           "resolve_policy", "run_parts", "run_sim2sim"]

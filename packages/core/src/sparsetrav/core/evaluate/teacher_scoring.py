@@ -2,9 +2,8 @@
 
 A task declares its first-episode success in its spec (``TaskSpec.success``, a
 :class:`~sparsetrav.core.plugins.TeacherSuccess`: a scorer and a one-line
-description); the ladder and ducking tasks score with the sim-to-sim suite's own
-scorers (:mod:`~sparsetrav.core.evaluate.scoring`), so a teacher's rate and the
-suite's tables mean the same thing. Successes latch on the step the event
+description); a task with a sim-to-sim table can score with that table's own
+scorer, so a teacher's rate and the table mean the same thing. Successes latch on the step the event
 happens; a fall afterwards does not undo them (as in the suite). The env's own
 success, which drives the curriculum and counts only episodes that do not end in
 a failure, is kept beside them.

@@ -1,7 +1,7 @@
 """What core's evaluation and distillation read from the ladder tasks (their TaskSpec fields).
 
 Teacher success (the levels suite, :class:`TeacherSuccess`), scored with core's
-:class:`~sparsetrav.core.evaluate.scoring.TraverseScorer` in the traverse phase
+:class:`~sparsetrav.tasks.brachiation.scoring.TraverseScorer` in the traverse phase
 the standalone task is, so a teacher's rate and the sim-to-sim table mean the
 same thing; the earlier phases' events are given (the standalone episode starts
 where the traverse would be):
@@ -30,8 +30,8 @@ from __future__ import annotations
 import torch
 from tensordict import TensorDict
 
-from sparsetrav.core.evaluate.scoring import TraverseScorer
 from sparsetrav.core.plugins import StudentRecipe, TeacherSuccess
+from sparsetrav.tasks.brachiation.scoring import TraverseScorer
 from sparsetrav.tasks.brachiation.traverse import BRACHIATE, JUMP_DOWN, JUMP_UP, Traverse
 
 BAR_SLOT = 8

@@ -19,7 +19,7 @@ Curriculum
     Ladder height (the default :class:`LadderConfig` curriculum). Success =
     hanging (both hooks at a bar and loaded, no foot in contact) for
     ``success_hang_s`` in a row at some point of the episode: the sim-to-sim
-    suite's "Up" (``core.evaluate.scoring``), so the curriculum advances on what
+    suite's "Up" (``tasks.brachiation.scoring``), so the curriculum advances on what
     the evaluation scores. Stillness is not part of it: after the jump the body
     swings under the bar (a scripted hang: up to 1.4 m/s), so a still hang is
     too rare to promote on; the hang bonus pays the stable hang.
@@ -82,11 +82,11 @@ from sparsetrav.core.env import BalanceAssistConfig, RewardTerm
 from sparsetrav.core.env.randomization import perturb_initial_state
 from sparsetrav.core.env.standing_start import StandingStartProbe, settle_standing_start
 from sparsetrav.core.env.streak import extend_streak
-from sparsetrav.core.evaluate.scoring import UP_HOLD_S
 from sparsetrav.tasks.brachiation.base import LadderTask, LadderTaskConfig, progress_terms
 from sparsetrav.tasks.brachiation.geometry import closest_on_bars
 from sparsetrav.tasks.brachiation.hang_start import NominalPoseConfig
 from sparsetrav.tasks.brachiation.progress import ClosestApproach
+from sparsetrav.tasks.brachiation.scoring import UP_HOLD_S
 from sparsetrav.tasks.brachiation.start_clearance import clear_of_posts
 
 GRAVITY = 9.81  # [m/s²]
@@ -117,7 +117,7 @@ class JumpUpConfig(LadderTaskConfig):
     """Base speed below which a hang counts as stable [m/s]."""
     success_hang_s: float = UP_HOLD_S
     """Hanging this long in a row makes the episode a success [s] (the sim-to-sim
-    suite's Up, ``core.evaluate.scoring.UP_HOLD_S``)."""
+    suite's Up, ``tasks.brachiation.scoring.UP_HOLD_S``)."""
     hand_tracking: float = 5.0
     torso_tracking: float = 5.0
     progress: float = 2.0

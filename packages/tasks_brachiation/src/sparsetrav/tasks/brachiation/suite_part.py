@@ -3,7 +3,7 @@ student"), declared by the traverse task.
 
 Rung height h in ``heights`` (1.65 … 1.90 m) at spacing s = 0.35 m, one curriculum
 level, ``trials`` envs per configuration; Up / Brach / Down / Full per
-:mod:`~sparsetrav.core.evaluate.scoring` (:class:`TraverseScorer` on the task's phase
+:mod:`~sparsetrav.tasks.brachiation.scoring` (:class:`TraverseScorer` on the task's phase
 detector, ``contacts.hanging`` and the jump-down block's ``landed_upright``).
 Written as the paper's table (Configuration | h [m] | s [m] | Up | Brach. | Down |
 Full, success rates in %) and ``traverse_success.png`` (the four rates against h).
@@ -20,7 +20,7 @@ import torch
 
 from sparsetrav.core.evaluate.parts import Configuration, PartScorer, SuitePart
 from sparsetrav.core.evaluate.report import percent
-from sparsetrav.core.evaluate.scoring import DOWN_HOLD_S, UP_HOLD_S, TraverseScorer
+from sparsetrav.tasks.brachiation.scoring import DOWN_HOLD_S, UP_HOLD_S, TraverseScorer
 
 PAPER_HEIGHTS = (1.65, 1.70, 1.75, 1.80, 1.85, 1.90)
 HEADER = ("Configuration", "h [m]", "s [m]", "Up", "Brach.", "Down", "Full")

@@ -2,7 +2,7 @@
 
 Success (the levels suite and the sim-to-sim ducking table alike): the goal reached
 (the task's ``reached``) with no upper-body obstacle contact in the whole episode
-(``touched``), scored by core's :class:`~sparsetrav.core.evaluate.scoring.DuckingScorer`.
+(``touched``), scored by :class:`~sparsetrav.tasks.ducking.scoring.DuckingScorer`.
 The ducking student is taught by the ducking teacher, its observations unchanged.
 """
 
@@ -10,9 +10,9 @@ from __future__ import annotations
 
 import torch
 
-from sparsetrav.core.evaluate.scoring import DuckingScorer
 from sparsetrav.core.plugins import StudentRecipe, TeacherSuccess
 from sparsetrav.tasks.ducking.ducking import DuckingTask
+from sparsetrav.tasks.ducking.scoring import DuckingScorer
 
 
 class DuckingEpisodeScorer:

@@ -20,7 +20,7 @@ import torch
 
 from sparsetrav.core.evaluate.parts import Configuration, PartScorer, SuitePart
 from sparsetrav.core.evaluate.report import NOT_APPLICABLE, percent
-from sparsetrav.core.evaluate.scoring import DuckingScorer
+from sparsetrav.tasks.ducking.scoring import DuckingScorer
 
 
 @dataclass(frozen=True)
