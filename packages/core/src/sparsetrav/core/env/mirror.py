@@ -17,9 +17,9 @@ from sparsetrav.core.sim.mirror import (
     AXIAL,
     POLAR,
     QUAT,
+    ColumnMirror,
     joint_mirror,
     mirror_partners,
-    mirror_vectors,
 )
 
 #: groups whose values do not change under the mirror (the phase id)
@@ -28,6 +28,12 @@ INVARIANT_GROUPS = ("phase",)
 #: and q_rel mirror linearly only about a symmetric pose (the ladder tasks' nominal hang,
 #: solved on the CAD, is 1.3e-4 rad from symmetric)
 POSE_TOL = 1e-2
+#: the free base's part of qpos (position polar, quaternion) and of qvel (linear polar,
+#: angular axial; also the base velocity in ``privileged``), and the gyro + gravity of a
+#: ``proprio`` frame
+BASE_QPOS = ColumnMirror.join(ColumnMirror.vectors(POLAR), ColumnMirror.vectors(QUAT))
+BASE_QVEL = ColumnMirror.join(ColumnMirror.vectors(POLAR), ColumnMirror.vectors(AXIAL))
+GYRO_GRAVITY = ColumnMirror.join(ColumnMirror.vectors(AXIAL), ColumnMirror.vectors(POLAR))
 
 
 class EnvMirror:
@@ -62,21 +68,19 @@ class EnvMirror:
     # -- states and actions -------------------------------------------------------------
     def qpos(self, qpos: torch.Tensor) -> torch.Tensor:
         """(n, nq) mirrored positions: base (x, -y, z), quaternion (w, -x, y, -z), joints."""
-        out = qpos.clone()
-        out[:, :3] = mirror_vectors(qpos[:, :3], POLAR)
-        out[:, 3:7] = mirror_vectors(qpos[:, 3:7], QUAT)
-        ids = self.qpos_ids.to(qpos.device)
-        out[:, ids] = self.joints.angles(qpos[:, ids])
-        return out
+        return self._state(qpos, BASE_QPOS, self.qpos_ids)
 
     def qvel(self, qvel: torch.Tensor) -> torch.Tensor:
         """(n, nv) mirrored velocities: base linear (world, polar), angular (body, axial),
         joints."""
-        out = qvel.clone()
-        out[:, :3] = mirror_vectors(qvel[:, :3], POLAR)
-        out[:, 3:6] = mirror_vectors(qvel[:, 3:6], AXIAL)
-        ids = self.dof_ids.to(qvel.device)
-        out[:, ids] = self.joints.angles(qvel[:, ids])
+        return self._state(qvel, BASE_QVEL, self.dof_ids)
+
+    def _state(self, x: torch.Tensor, base: ColumnMirror, joint_ids: torch.Tensor
+               ) -> torch.Tensor:
+        out = x.clone()
+        out[:, :base.width] = base(x[:, :base.width])
+        ids = joint_ids.to(x.device)
+        out[:, ids] = self.joints.angles(x[:, ids])
         return out
 
     def action(self, actions: torch.Tensor) -> torch.Tensor:
@@ -88,9 +92,8 @@ class EnvMirror:
         """(n, L·(3A + 6)) history of frames [q_rel, qd, gyro, gravity, last action]."""
         a = self.actions.perm.numel()
         frames = x.reshape(x.shape[0], -1, 3 * a + 6)
-        q, qd, gyro, grav, act = frames.split([a, a, 3, 3, a], dim=-1)
-        out = torch.cat([self.actions.angles(q), self.actions.angles(qd),
-                         mirror_vectors(gyro, AXIAL), mirror_vectors(grav, POLAR),
+        q, qd, imu, act = frames.split([a, a, 6, a], dim=-1)
+        out = torch.cat([self.actions.angles(q), self.actions.angles(qd), GYRO_GRAVITY(imu),
                          self.actions.angles(act)], dim=-1)
         return out.reshape(x.shape)
 
@@ -98,10 +101,9 @@ class EnvMirror:
         """(n, P + C + 6 + 1 + J): the task's part, contacts, base qvel[:6], battery, thermal."""
         c, j = self.contacts.numel(), self.joints.perm.numel()
         p = x.shape[1] - (c + 6 + 1 + j)
-        task, contacts, lin, ang, volt, heat = x.split([p, c, 3, 3, 1, j], dim=1)
+        task, contacts, base_vel, volt, heat = x.split([p, c, 6, 1, j], dim=1)
         return torch.cat([self._task("privileged", task), contacts[:, self.contacts.to(x.device)],
-                          mirror_vectors(lin, POLAR), mirror_vectors(ang, AXIAL), volt,
-                          self.joints.scalars(heat)], dim=1)
+                          BASE_QVEL(base_vel), volt, self.joints.scalars(heat)], dim=1)
 
     def critic_state(self, x: torch.Tensor) -> torch.Tensor:
         """(n, 2 + C): time left and reward at stake (invariant), then the task's part."""

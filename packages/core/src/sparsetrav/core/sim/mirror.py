@@ -131,3 +131,67 @@ def mirror_vectors(x: torch.Tensor, factors: tuple[float, ...] = POLAR) -> torch
     """(..., k·3) consecutive 3-vectors (or 4-quaternions with :data:`QUAT`) mirrored."""
     f = torch.tensor(factors, dtype=x.dtype, device=x.device)
     return (x.reshape(*x.shape[:-1], -1, len(factors)) * f).reshape(x.shape)
+
+
+@dataclass(frozen=True)
+class ColumnMirror:
+    """A mirror that trades and negates columns of the last axis: a signed permutation,
+    ``out[..., i] = sign[i] * x[..., perm[i]]``, where each pair in ``swap`` trades places
+    and each *output* column in ``negate`` changes sign; every other column is kept.
+
+    ``width`` is the number of columns it covers (at least one past the largest index
+    named), which places it when several are joined (:meth:`join`); applied to a wider
+    tensor the columns beyond are kept too. Multiplying by ±1 is exact, so a mirror
+    written this way is bit-identical to slicing, negating and concatenating by hand.
+    """
+
+    negate: tuple[int, ...] = ()
+    swap: tuple[tuple[int, int], ...] = ()
+    width: int = 0
+
+    def __post_init__(self) -> None:
+        named = [*self.negate, *(i for pair in self.swap for i in pair)]
+        if any(i < 0 for i in named):
+            raise ValueError(f"ColumnMirror: negative column index in {named}")
+        touched = [i for pair in self.swap for i in pair]
+        if len(set(touched)) != len(touched):
+            raise ValueError(f"ColumnMirror: a column is in more than one swap pair {self.swap}")
+        object.__setattr__(self, "width", max([self.width, *(i + 1 for i in named)]))
+
+    @classmethod
+    def vectors(cls, factors: tuple[float, ...] = POLAR, count: int = 1) -> ColumnMirror:
+        """``count`` consecutive vectors mirrored by ``factors`` (:data:`POLAR`, :data:`AXIAL`,
+        :data:`QUAT`), as :func:`mirror_vectors` does."""
+        k = len(factors)
+        return cls(negate=tuple(v * k + i for v in range(count) for i, f in enumerate(factors)
+                                if f < 0), width=k * count)
+
+    @classmethod
+    def join(cls, *parts: ColumnMirror | int) -> ColumnMirror:
+        """The parts side by side, in order; an int ``n`` is ``n`` columns kept as they are."""
+        negate, swap, offset = [], [], 0
+        for part in parts:
+            if isinstance(part, int):
+                offset += part
+                continue
+            negate += [offset + i for i in part.negate]
+            swap += [(offset + i, offset + j) for i, j in part.swap]
+            offset += part.width
+        return cls(negate=tuple(negate), swap=tuple(swap), width=offset)
+
+    def tables(self, width: int, device=None, dtype=torch.float64
+               ) -> tuple[torch.Tensor, torch.Tensor]:
+        """(width,) long ``perm`` and (width,) ``sign`` of the signed permutation."""
+        if width < self.width:
+            raise ValueError(f"ColumnMirror of {self.width} columns applied to {width}")
+        perm = list(range(width))
+        for i, j in self.swap:
+            perm[i], perm[j] = j, i
+        sign = torch.ones(width, dtype=dtype, device=device)
+        sign[list(self.negate)] = -1.0
+        return torch.tensor(perm, device=device), sign
+
+    def __call__(self, x: torch.Tensor) -> torch.Tensor:
+        """(..., D) ``x`` mirrored (a new tensor)."""
+        perm, sign = self.tables(x.shape[-1], x.device, x.dtype)
+        return x[..., perm] * sign

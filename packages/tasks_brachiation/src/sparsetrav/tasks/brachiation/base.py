@@ -18,7 +18,7 @@ import torch
 from sparsetrav.core.env import RewardTerm, Task, TaskConfig
 from sparsetrav.core.env.proprio import quat_rotate_inverse
 from sparsetrav.core.env.randomization import perturb_initial_state
-from sparsetrav.core.sim.mirror import AXIAL, POLAR, mirror_vectors
+from sparsetrav.core.sim.mirror import AXIAL, POLAR, ColumnMirror
 from sparsetrav.tasks.brachiation.commands import GoalCommand
 from sparsetrav.tasks.brachiation.geometry import (
     CONTACT_THRESHOLD_N,
@@ -35,6 +35,11 @@ from sparsetrav.tasks.brachiation.hang_start import (
 )
 from sparsetrav.tasks.brachiation.ladder_scene import LadderScene, mirror_bar_observation
 from sparsetrav.tasks.brachiation.terrain.ladder import LadderConfig
+
+#: ``command`` (goal x, y in the base yaw frame, trigger): goal y negated
+COMMAND_MIRROR = ColumnMirror(negate=(1,), width=3)
+#: ``aux``: bar midpoint (polar), bar axis from its -y end to its +y end (axial)
+AUX_MIRROR = ColumnMirror.join(ColumnMirror.vectors(POLAR), ColumnMirror.vectors(AXIAL))
 
 
 def progress_terms(weight: float, **terms) -> list[RewardTerm]:
@@ -203,12 +208,11 @@ class LadderTask(Task):
         (midpoint polar; the axis runs from a bar's -y end to its +y end, so it maps
         like an axial vector) and ``critic_state`` (timers and flags: unchanged)."""
         if group == "command":
-            return x * x.new_tensor([1.0, -1.0, 1.0])
+            return COMMAND_MIRROR(x)
         if group == "privileged":
             return mirror_bar_observation(x)
         if group == "aux":
-            return torch.cat([mirror_vectors(x[:, :3], POLAR), mirror_vectors(x[:, 3:], AXIAL)],
-                             dim=1)
+            return AUX_MIRROR(x)
         if group == "critic_state":
             return x
         return super().mirror_observation(env, group, x)

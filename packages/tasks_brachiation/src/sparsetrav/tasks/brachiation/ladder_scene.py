@@ -17,10 +17,12 @@ import torch
 from sparsetrav.core.env.proprio import quat_yaw as yaw
 from sparsetrav.core.env.proprio import to_yaw_frame
 from sparsetrav.core.env.terrain_pool import TerrainPool
-from sparsetrav.core.sim.mirror import POLAR, mirror_vectors
+from sparsetrav.core.sim.mirror import ColumnMirror
 from sparsetrav.tasks.brachiation.terrain.ladder import LadderConfig, LadderTerrain
 
 MAX_BARS = 8
+# One bar slot (e0, e1, radius, valid): endpoints trade places, their y negated.
+BAR_MIRROR = ColumnMirror(negate=(1, 4), swap=((0, 3), (1, 4), (2, 5)), width=8)
 """Bar slots of the privileged observation (the paper's ladders have 6-8 bars)."""
 
 
@@ -120,7 +122,4 @@ def mirror_bar_observation(x: torch.Tensor) -> torch.Tensor:
     Each bar's endpoints are mirrored and swapped: the ladder builds endpoint 0 at the
     bar's -y end, so the mirrored bar's endpoint 0 is the mirror of endpoint 1.
     """
-    bars = x.reshape(x.shape[0], MAX_BARS, 8)
-    e0, e1, rest = bars[..., 0:3], bars[..., 3:6], bars[..., 6:]
-    out = torch.cat([mirror_vectors(e1, POLAR), mirror_vectors(e0, POLAR), rest], dim=-1)
-    return out.reshape(x.shape)
+    return BAR_MIRROR(x.reshape(x.shape[0], MAX_BARS, 8)).reshape(x.shape)

@@ -85,6 +85,7 @@ from sparsetrav.core.env.rewards import RewardTerm
 from sparsetrav.core.env.standing_start import StandingStartProbe, settle_standing_start
 from sparsetrav.core.env.task import Task, TaskConfig
 from sparsetrav.core.env.terrain_pool import TerrainPool
+from sparsetrav.core.sim.mirror import ColumnMirror
 from sparsetrav.tasks.ducking.height_map import HeightMap, HeightMapConfig, base_yaw
 from sparsetrav.tasks.ducking.terrain.overhead_bars import (
     OverheadBarsConfig,
@@ -93,6 +94,7 @@ from sparsetrav.tasks.ducking.terrain.overhead_bars import (
 )
 
 PROGRESS_STEP_M = 0.02  # one progress point per 2 cm of closest approach (paper)
+GOAL_MIRROR = ColumnMirror(negate=(1,))  # a goal (x, y) in the base yaw frame: y -> -y
 
 
 @dataclass(frozen=True)
@@ -383,12 +385,10 @@ class DuckingTask(Task):
         """Mirrors (y -> -y): ``command`` and the goal in ``privileged`` get y negated, the
         height map its columns flipped (:meth:`HeightMap.mirror_flat`), base height and
         ``critic_state`` (flags) are unchanged."""
-        flip_y = x.new_tensor([1.0, -1.0])
         if group == "command":
-            return x * flip_y
+            return GOAL_MIRROR(x)
         if group == "privileged":
-            return torch.cat([x[:, :2] * flip_y, x[:, 2:3], self.height_map.mirror_flat(x[:, 3:])],
-                             dim=1)
+            return torch.cat([GOAL_MIRROR(x[:, :3]), self.height_map.mirror_flat(x[:, 3:])], dim=1)
         if group == "critic_state":
             return x
         return super().mirror_observation(env, group, x)
