@@ -7,6 +7,7 @@ import math
 
 import torch
 
+from sparsetrav.core.config import apply_overrides
 from sparsetrav.tasks.ducking import ducking as d
 
 F64 = torch.float64
@@ -48,7 +49,7 @@ def test_goal_terms_on_constructed_states(fixed_bar_env):
     task.goal[:] = torch.tensor([[1.0, 0.5], [-1.0, 0.4], [1.0, 0.5], [1.0, 0.5]], dtype=F64)
 
     sigma = 0.3
-    tracking = d.goal_tracking(env)
+    tracking = d.goal_tracking(env, sigma=sigma)
     assert math.isclose(tracking[0], 1.0 / (1.0 + 1.25 / sigma), rel_tol=1e-12)
     assert math.isclose(tracking[1], 1.0, rel_tol=1e-12)
 
@@ -68,11 +69,12 @@ def test_goal_terms_on_constructed_states(fixed_bar_env):
 
     # The manager scales rate terms by dt and the weight.
     _compute(env)
-    w, dt = task.config.rewards, env.dt
-    assert math.isclose(_term(env, "goal_tracking")[0], w.goal_tracking * dt * tracking[0],
+    w, dt = {name: t.weight for name, t in task.config.rewards.items()}, env.dt
+    assert math.isclose(_term(env, "goal_tracking")[0], w["goal_tracking"] * dt * tracking[0],
                         rel_tol=1e-6)
-    assert math.isclose(_term(env, "heading")[0], w.heading * dt * heading[0], rel_tol=1e-6)
-    assert math.isclose(_term(env, "stand_still")[1], w.stand_still * dt * 0.5, rel_tol=1e-6)
+    assert math.isclose(_term(env, "heading")[0], w["heading"] * dt * heading[0], rel_tol=1e-6)
+    assert math.isclose(_term(env, "stand_still")[1], w["stand_still"] * dt * 0.5,
+                        rel_tol=1e-6)
 
 
 def test_progress_counts_whole_2cm_steps_of_closest_approach(fixed_bar_env):
@@ -93,7 +95,8 @@ def test_progress_counts_whole_2cm_steps_of_closest_approach(fixed_bar_env):
     task.post_physics(env)
     assert torch.equal(d.progress(env), torch.tensor([1.0, 0.0, 0.0, 1.0], dtype=F64))
     _compute(env)  # an event term: weight per point, no dt
-    assert math.isclose(_term(env, "progress")[0], task.config.rewards.progress, rel_tol=1e-6)
+    assert math.isclose(_term(env, "progress")[0], task.config.rewards["progress"].weight,
+                        rel_tol=1e-6)
 
 
 def test_overhead_contact_counts_the_head_under_a_low_bar(fixed_bar_env):
@@ -123,9 +126,8 @@ def test_overhead_contact_counts_the_head_under_a_low_bar(fixed_bar_env):
     assert task.success(env)[:2].tolist() == [False, True]
     # The shared base block sees it too (undesired contact excludes only hands and feet).
     _compute(env)
-    w = task.config.rewards
-    assert math.isclose(_term(env, "overhead_contact")[0], w.overhead_contact * env.dt,
-                        rel_tol=1e-6)
+    w = task.config.rewards["overhead_contact"].weight
+    assert math.isclose(_term(env, "overhead_contact")[0], w * env.dt, rel_tol=1e-6)
     assert _term(env, "undesired_contact")[0] < 0
 
 
@@ -165,3 +167,11 @@ def test_a_new_disturbance_wrench_is_not_an_obstacle_contact(make_ducking_env):
     assert not torch.allclose(env.backend.xfrc_applied[:, env.ids.torso], before)
     assert not env.task.overhead_contacts(env).any()
     assert not env.task.touched.any()
+
+
+def test_reward_block_is_config_data_with_the_old_keys_as_aliases():
+    cfg = apply_overrides(d.DuckingConfig(), ["rewards.goal_sigma=0.5", "rewards.progress=1",
+                                            "rewards.heading.weight=0"])
+    assert cfg.rewards["goal_tracking"].params == {"sigma": 0.5}
+    weights = {t.name: t.weight for t in d.DuckingTask(cfg).reward_terms()}
+    assert weights["progress"] == 1.0 and weights["heading"] == 0.0

@@ -3,12 +3,16 @@
 The value is parsed as YAML (so ``0.03``, ``true``, ``[0.7, 1.2]`` and
 ``null`` mean what they look like) and then checked against the field's type.
 Overrides never mutate the input: frozen and plain dataclasses alike get a new
-tree built with :func:`dataclasses.replace`.
+tree built with :func:`dataclasses.replace`. A ``dict`` field is entered by its keys
+(``rewards.fall.weight``, see :func:`_set_entry`); a config class may map retired flat
+keys (dotted, relative to the class) to the keys that replace them in a ``ClassVar``
+``override_aliases`` (``{"fall": ("rewards.fall.weight",)}``).
 """
 
 from __future__ import annotations
 
 import dataclasses
+import typing
 from collections.abc import Iterable
 from typing import Any
 
@@ -50,14 +54,23 @@ def set_path(cfg: Any, key: str, value: Any, prefix: str = "") -> Any:
     root = type(cfg)
     parts = key.split(".")
 
-    def recurse(node: Any, i: int, at: str) -> Any:
+    def recurse(node: Any, i: int, at: str, tp: Any = None) -> Any:
         name = parts[i]
         path = f"{at}{name}"
+        if isinstance(node, dict):
+            return _set_entry(node, tp, name, i == len(parts) - 1,
+                              lambda child, vt: recurse(child, i + 1, path + ".", vt),
+                              prefix + at.rstrip("."), value, prefix + path)
         if not (dataclasses.is_dataclass(node) and not isinstance(node, type)):
             raise ConfigError(prefix + at.rstrip("."), f"is a {type(node).__name__}, not a "
                               f"section; cannot set {prefix + key!r}",
                               suggestion=_prefixed(prefix, closest(key, all_keys(root))))
         types_ = field_types(type(node))
+        targets = getattr(type(node), "override_aliases", {}).get(".".join(parts[i:]))
+        if targets:  # a retired key: set the keys it now names
+            for target in targets:
+                node = set_path(node, target, value, prefix + at)
+            return node
         if name not in types_:
             section = (prefix + at).rstrip(".")
             where = f"section {section} ({type(node).__name__})" if section else type(node).__name__
@@ -71,7 +84,7 @@ def set_path(cfg: Any, key: str, value: Any, prefix: str = "") -> Any:
             child = getattr(node, name)
             if child is None and _dataclass_in(types_[name]) is not None:
                 child = _dataclass_in(types_[name])()
-            new = recurse(child, i + 1, path + ".")
+            new = recurse(child, i + 1, path + ".", types_[name])
         try:
             return dataclasses.replace(node, **{name: new})
         except (TypeError, ValueError) as exc:
@@ -80,6 +93,34 @@ def set_path(cfg: Any, key: str, value: Any, prefix: str = "") -> Any:
             raise ConfigError(prefix + path, str(exc)) from exc
 
     return recurse(cfg, 0, "")
+
+
+def _set_entry(node: dict, tp: Any, name: str, last: bool, descend, section: str,
+               value: Any, key: str) -> dict:
+    """A copy of the dict ``node`` (typed ``tp``, e.g. ``dict[str, RewardTermConfig]``) with
+    entry ``name`` set to ``value`` (``last``) or changed by ``descend(child, value_type)``.
+
+    Entries are the node's own (a task's reward terms, a term's params): an unknown name
+    fails listing them. A dataclass entry given a scalar sets the entry's ``scalar_field``
+    (``rewards.fall=-100`` is ``rewards.fall.weight=-100``)."""
+    if name not in node:
+        raise ConfigError(key, f"no entry {name!r} in {section}",
+                          expected="one of " + (", ".join(node) or "(none)"),
+                          suggestion=closest(name, list(node)))
+    args = typing.get_args(tp) if typing.get_origin(tp) is dict else ()
+    vt = args[1] if len(args) == 2 else Any
+    child = node[name]
+    if not last:
+        return {**node, name: descend(child, vt)}
+    scalar = getattr(type(child), "scalar_field", None)
+    if dataclasses.is_dataclass(child) and scalar is not None and not isinstance(value, dict):
+        fields = field_types(type(child))
+        new_value = coerce(fields[scalar], value, f"{key}.{scalar}")
+        try:
+            return {**node, name: dataclasses.replace(child, **{scalar: new_value})}
+        except (TypeError, ValueError) as exc:
+            raise ConfigError(key, str(exc)) from exc
+    return {**node, name: coerce(vt, value, key)}
 
 
 def _prefixed(prefix: str, key: str | None) -> str | None:

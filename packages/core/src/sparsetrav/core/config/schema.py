@@ -216,6 +216,8 @@ def to_data(cfg: Any) -> Any:
         return {f.name: to_data(getattr(cfg, f.name)) for f in dataclasses.fields(cfg) if f.init}
     if isinstance(cfg, enum.Enum):
         return cfg.value
+    if isinstance(cfg, types.FunctionType):  # a reward term's func: shown, not read back
+        return f"{cfg.__module__}:{cfg.__qualname__}"
     if isinstance(cfg, pathlib.Path):
         return str(cfg)
     if isinstance(cfg, (list, tuple)):

@@ -1,8 +1,8 @@
 """What a task module implements. The env runtime (:class:`SparsetravEnv`) owns the loop.
 
 A task is one readable file (dm_control style): it builds its scene, samples
-start states and commands, names its observations, lists its reward terms
-with weights from its config, says when an episode fails or succeeds, and (for
+start states and commands, names its observations, declares its reward
+terms as data in its config, says when an episode fails or succeeds, and (for
 multi-phase tasks) which phase each env is in. Everything is batched torch on
 ``(num_envs, ...)`` through the env's backend; no task calls mujoco.
 """
@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 import torch
 
 from sparsetrav.core.env.balance_assist import BalanceAssistConfig
+from sparsetrav.core.env.reward_terms import RewardTermConfig, build_terms
 from sparsetrav.core.env.rewards import RewardTerm
 
 
@@ -95,9 +96,16 @@ class Task(abc.ABC):
         """(N, A) targets of auxiliary heads (the centerline decoder), or None."""
         return None
 
-    @abc.abstractmethod
+    def reward_configs(self) -> dict[str, RewardTermConfig]:
+        """The terms this task pays, as declared in its config's ``rewards``
+        (``name -> RewardTermConfig``, :mod:`~sparsetrav.core.env.reward_terms`); a task
+        whose settings select among its declared terms filters them here."""
+        return dict(getattr(self.config, "rewards", {}))
+
     def reward_terms(self) -> list[RewardTerm]:
-        """The task's terms (the env adds the shared base block)."""
+        """The manager's terms of :meth:`reward_configs` (the env adds the shared base
+        block)."""
+        return build_terms(self.reward_configs())
 
     @abc.abstractmethod
     def failures(self, env) -> dict[str, torch.Tensor]:

@@ -73,6 +73,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass, field
+from typing import ClassVar
 
 import numpy as np
 import torch
@@ -81,7 +82,7 @@ from sparsetrav.core.env.balance_assist import BalanceAssistConfig
 from sparsetrav.core.env.base_rewards import CONTACT_THRESHOLD_N
 from sparsetrav.core.env.proprio import to_yaw_frame
 from sparsetrav.core.env.randomization import perturb_initial_state
-from sparsetrav.core.env.rewards import RewardTerm
+from sparsetrav.core.env.reward_terms import RewardTermConfig
 from sparsetrav.core.env.standing_start import StandingStartProbe, settle_standing_start
 from sparsetrav.core.env.task import Task, TaskConfig
 from sparsetrav.core.env.terrain_pool import TerrainPool
@@ -98,21 +99,13 @@ GOAL_MIRROR = ColumnMirror(negate=(1,))  # a goal (x, y) in the base yaw frame: 
 
 
 @dataclass(frozen=True)
-class DuckingRewardConfig:
-    """Weights of the task block (see the module docstring for definitions)."""
-
-    goal_tracking: float = 10.0
-    goal_sigma: float = 0.3  # [m²] σ of 1 / (1 + d² / σ)
-    progress: float = 3.0
-    heading: float = -0.5
-    stand_still: float = -1.0
-    overhead_contact: float = -5.0
-    fall: float = -200.0
-
-
-@dataclass(frozen=True)
 class DuckingConfig(TaskConfig):
     """The ducking task; lengths in m, angles in rad."""
+
+    #: the key of the old weight table: ``rewards.goal_sigma`` is goal_tracking's σ
+    #: (``rewards.<term>=W`` still sets a weight: the term configs' shorthand)
+    override_aliases: ClassVar[dict[str, tuple[str, ...]]] = {
+        "rewards.goal_sigma": ("rewards.goal_tracking.params.sigma",)}
 
     episode_length_s: float = 12.0  # goals lie up to ~5.5 m ahead
     balance_assist: BalanceAssistConfig = field(
@@ -120,7 +113,8 @@ class DuckingConfig(TaskConfig):
     """Fading upright wrench at low curriculum levels (``core.env.balance_assist``)."""
     terrain: OverheadBarsConfig = field(default_factory=OverheadBarsConfig)
     height_map: HeightMapConfig = field(default_factory=HeightMapConfig)
-    rewards: DuckingRewardConfig = field(default_factory=DuckingRewardConfig)
+    rewards: dict[str, RewardTermConfig] = field(default_factory=lambda: ducking_rewards())
+    """The reward block (module docstring); ``rewards.<name>.weight=0`` drops a term."""
     curriculum_levels: int = 8  # distinct levels the K pool variants are spread over (<= K)
     curriculum_floor: float = 0.0  # fraction of the clearance range open at level 0
     goal_beyond: tuple[float, float] = (0.8, 1.5)  # goal x past the farthest obstacle centre
@@ -214,9 +208,10 @@ def tilt_angle(quat: torch.Tensor) -> torch.Tensor:
 # -- reward terms (fn(env) -> (N,)) -------------------------------------------------------
 
 
-def goal_tracking(env) -> torch.Tensor:
+def goal_tracking(env, sigma: float) -> torch.Tensor:
+    """1 / (1 + d² / σ), σ = ``sigma`` [m²]."""
     d = env.task.goal_distance(env)
-    return 1.0 / (1.0 + d * d / env.task.config.rewards.goal_sigma)
+    return 1.0 / (1.0 + d * d / sigma)
 
 
 def progress(env) -> torch.Tensor:
@@ -240,6 +235,18 @@ def overhead_contact(env) -> torch.Tensor:
 
 def fall(env) -> torch.Tensor:
     return env.task.fell.to(torch.float64)
+
+
+def ducking_rewards() -> dict[str, RewardTermConfig]:
+    """The ducking block (module docstring), in logging order."""
+    return {
+        "goal_tracking": RewardTermConfig(goal_tracking, 10.0, params={"sigma": 0.3}),
+        "heading": RewardTermConfig(heading, -0.5),
+        "stand_still": RewardTermConfig(stand_still, -1.0),
+        "overhead_contact": RewardTermConfig(overhead_contact, -5.0),
+        "progress": RewardTermConfig(progress, 3.0, dt_scaled=False, forfeit_on_failure=True),
+        "fall": RewardTermConfig(fall, -200.0, dt_scaled=False),
+    }
 
 
 # -- the task -----------------------------------------------------------------------------
@@ -392,14 +399,6 @@ class DuckingTask(Task):
         if group == "critic_state":
             return x
         return super().mirror_observation(env, group, x)
-
-    def reward_terms(self) -> list[RewardTerm]:
-        w = self.config.rewards
-        rate = (goal_tracking, heading, stand_still, overhead_contact)
-        return ([RewardTerm(fn.__name__, fn, getattr(w, fn.__name__)) for fn in rate]
-                + [RewardTerm("progress", progress, w.progress, dt_scaled=False,
-                              forfeit_on_failure=True),
-                   RewardTerm("fall", fall, w.fall, dt_scaled=False)])
 
     def failures(self, env) -> dict[str, torch.Tensor]:
         low = env.base_pos[:, 2] < self.config.min_base_height
