@@ -4,7 +4,13 @@ from __future__ import annotations
 
 import torch
 
+from sparsetrav.core.env.reward_terms import term_fn
 from sparsetrav.tasks.brachiation.brachiate import Brachiate, BrachiateConfig
+
+
+def paid(env, name: str) -> torch.Tensor:
+    """(N,) unweighted value of the task's declared reward term ``name``."""
+    return term_fn(env.task.config.rewards[name])(env)
 
 
 def test_hanging_robot_targets_the_bar_it_hangs_from(make_env):
@@ -28,14 +34,14 @@ def test_fall_costs_and_progress_pays_only_while_hooked(make_env):
     # Dropping off costs twice a stagnation (module docstring), per event, not per second.
     assert terms["fall"].weight == -400.0 and terms["stagnation"].weight == -200.0
     assert not terms["fall"].dt_scaled and not terms["stagnation"].dt_scaled
-    assert task.fall(env).tolist() == [0.0, 0.0]  # hanging start
+    assert paid(env, "fall").tolist() == [0.0, 0.0]  # hanging start
     # Drop env 1 to the floor, unhooked: it has fallen, and moving toward the goal in that
     # state pays no progress.
     qpos = env.backend.qpos.clone()
     qpos[1, 2] = 0.2
     env.backend.set_state(torch.tensor([1]), qpos[1:2])
     task.observe(env)
-    assert task.fall(env).tolist() == [0.0, 1.0]
+    assert paid(env, "fall").tolist() == [0.0, 1.0]
     before = task.progress.best[1].clone()
     qpos[1, 0] = task.goal.goal_xy[1, 0]  # right under the goal
     env.backend.set_state(torch.tensor([1]), qpos[1:2])

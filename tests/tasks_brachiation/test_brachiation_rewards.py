@@ -7,6 +7,7 @@ import math
 import pytest
 import torch
 
+from sparsetrav.core.env.reward_terms import term_fn
 from sparsetrav.tasks.brachiation.brachiate import Brachiate, BrachiateConfig
 from sparsetrav.tasks.brachiation.geometry import closest_on_bars
 from sparsetrav.tasks.brachiation.hang_start import (
@@ -17,6 +18,11 @@ from sparsetrav.tasks.brachiation.hang_start import (
 from sparsetrav.tasks.brachiation.jump_down import JumpDown, JumpDownConfig
 from sparsetrav.tasks.brachiation.jump_up import JumpUp, JumpUpConfig
 from sparsetrav.tasks.brachiation.progress import ClosestApproach
+
+
+def paid(env, name: str) -> torch.Tensor:
+    """(N,) unweighted value of the task's declared reward term ``name``."""
+    return term_fn(env.task.config.rewards[name])(env)
 
 
 def _move_base(env, dx: float = 0.0, dy: float = 0.0, yaw: float | None = None,
@@ -54,7 +60,7 @@ def test_goal_tracking_is_one_over_one_plus_d2_over_0p3(brachiate):
     for d in (0.0, 0.5, 1.3):
         task.goal.goal_xy[:] = env.base_pos[:, :2] + torch.tensor([d, 0.0], dtype=torch.float64)
         expected = 1.0 / (1.0 + d**2 / 0.3)
-        torch.testing.assert_close(task.goal_tracking(env), torch.full((2,), expected,
+        torch.testing.assert_close(paid(env, "goal_tracking"), torch.full((2,), expected,
                                                                       dtype=torch.float64))
 
 
@@ -70,11 +76,11 @@ def test_brachiate_progress_pays_base_and_hands_per_2cm(brachiate):
     task.begin(env, torch.arange(2))
     _move_base(env, dx=0.05)  # every point 5 cm closer (ladder tilt <= 5 deg): 2 steps each
     task.bookkeep(env)
-    for term in (task.progress_base, task.progress_hand_l, task.progress_hand_r):
-        torch.testing.assert_close(term(env), torch.full((2,), 2.0, dtype=torch.float64))
+    for name in ("progress_base", "progress_hand_l", "progress_hand_r"):
+        torch.testing.assert_close(paid(env, name), torch.full((2,), 2.0, dtype=torch.float64))
     _move_base(env, dx=-0.10)  # moving away pays nothing
     task.bookkeep(env)
-    assert (task.progress_base(env) == 0).all()
+    assert (paid(env, "progress_base") == 0).all()
 
 
 def test_hook_progress_measures_the_distance_to_a_seat_on_the_goal_bar(brachiate):
@@ -114,7 +120,7 @@ def test_stagnation_terminates_away_from_the_goal_only(brachiate):
     task.begin(env, torch.arange(2))
     task.progress.steps_since[:] = round(task.config.stagnation_s / env.dt)
     task.bookkeep(env)
-    assert task.failures(env)["stagnation"].all() and (task.stagnation(env) == 1).all()
+    assert task.failures(env)["stagnation"].all() and (paid(env, "stagnation") == 1).all()
     task.goal.goal_xy[:] = env.base_pos[:, :2]
     task.bookkeep(env)
     assert not task.failures(env)["stagnation"].any()
@@ -191,15 +197,15 @@ def _hang(env, bar: int = 0) -> None:
 def test_jump_up_contact_terms_standing_vs_hanging(jump_up):
     env, task = jump_up, jump_up.task
     # Standing behind the bar (after reset): no hook contact, nothing at the bar.
-    assert (task.contact_at_bar(env) == 0).all() and (task.grasp_load(env) == 0).all()
+    assert (paid(env, "contact_at_bar") == 0).all() and (paid(env, "grasp_load") == 0).all()
     _hang(env)
-    torch.testing.assert_close(task.contact_at_bar(env), torch.full((2,), 2.0,
+    torch.testing.assert_close(paid(env, "contact_at_bar"), torch.full((2,), 2.0,
                                                                     dtype=torch.float64))
     # Hanging still: the hooks carry the robot's weight (grasp load / weight ~ 1).
-    assert ((task.grasp_load(env) - 1.0).abs() < 0.25).all(), task.grasp_load(env)
+    assert ((paid(env, "grasp_load") - 1.0).abs() < 0.25).all(), paid(env, "grasp_load")
     # Cup centres and the torso sit at their hang targets: both kernels near 1.
     assert (task.contacts.hand_bar_dist < 0.01).all()
-    assert (task.hand_tracking(env) > 0.97).all() and (task.torso_tracking(env) > 0.9).all()
+    assert (paid(env, "hand_tracking") > 0.97).all() and (paid(env, "torso_tracking") > 0.9).all()
 
 
 def test_jump_up_hold_and_hang_bonus_need_hold_time(jump_up):
@@ -210,8 +216,8 @@ def test_jump_up_hold_and_hang_bonus_need_hold_time(jump_up):
     for step in range(hold_steps + 1):
         task.bookkeep(env)
         expected = 1.0 if step + 1 >= hold_steps else 0.0
-        assert (task.hold_bonus(env) == expected).all(), step
-        assert (task.hang_bonus(env) == expected).all(), step
+        assert (paid(env, "hold_bonus") == expected).all(), step
+        assert (paid(env, "hang_bonus") == expected).all(), step
 
 
 def test_jump_up_success_is_the_suites_up_a_swinging_hang_counts(jump_up):
@@ -231,7 +237,7 @@ def test_jump_up_success_is_the_suites_up_a_swinging_hang_counts(jump_up):
         assert not task.success(env).any(), step
         task.bookkeep(env)
         if step + 1 >= hold:
-            assert task.hang_bonus(env).tolist() == [0.0, 1.0], step
+            assert paid(env, "hang_bonus").tolist() == [0.0, 1.0], step
     assert task.success(env).all()
     # One step without the hang resets the run: success needs the hang in a row.
     task.begin(env, torch.arange(2))
@@ -248,7 +254,7 @@ def test_jump_up_progress_torso_counts_2cm_steps(jump_up):
     task.bookkeep(env)
     gained = torch.floor((before - task.torso_distance(env)) / 0.02).clamp(min=0)
     assert (gained >= 1).all()
-    torch.testing.assert_close(task.progress_torso(env), gained)
+    torch.testing.assert_close(paid(env, "progress_torso"), gained)
 
 
 # -- jump-down ---------------------------------------------------------------------------
@@ -271,49 +277,49 @@ def test_jump_down_landing_terms_on_the_ground(jump_down):
     _stand(env)
     task.goal.trigger[:] = False
     task.released[:] = False
-    assert (task.landing_contact_reward(env) == 0).all()
+    assert (paid(env, "landing_contact") == 0).all()
     # Trigger on but hooks never left the bar (standing under a low bar, still hooked):
     # nothing, or standing while hooked pays the landing terms.
     task.goal.trigger[:] = True
-    assert (task.landing_contact_reward(env) == 0).all()
-    assert (task.root_height_reward(env) == 0).all()
+    assert (paid(env, "landing_contact") == 0).all()
+    assert (paid(env, "root_height") == 0).all()
     task.bookkeep(env)  # trigger on, no hook at a bar: released
     assert task.released.all()
-    torch.testing.assert_close(task.landing_contact_reward(env),
+    torch.testing.assert_close(paid(env, "landing_contact"),
                                torch.full((2,), 2.0, dtype=torch.float64))
     sigma = task.config.root_height_sigma  # the base is 3 mm below its standing height
-    torch.testing.assert_close(task.root_height_reward(env),
+    torch.testing.assert_close(paid(env, "root_height"),
                                torch.full((2,), math.exp(-(0.003 / sigma) ** 2),
                                           dtype=torch.float64))
     # Stable landing: only at a time-out, only upright.
     env.terminated[:] = False
     env.episode_length_buf[:] = env.max_episode_length - 1
-    assert (task.stable_landing_reward(env) == 0).all()
+    assert (paid(env, "stable_landing") == 0).all()
     env.episode_length_buf[:] = env.max_episode_length
-    torch.testing.assert_close(task.stable_landing_reward(env), torch.ones(2,
+    torch.testing.assert_close(paid(env, "stable_landing"), torch.ones(2,
                                                                            dtype=torch.float64))
     q = env.backend.qpos.clone()
     q[:, 3:7] = torch.tensor([math.cos(0.5), math.sin(0.5), 0.0, 0.0])  # 57 deg roll
     env.backend.set_state(None, q)
     task.observe(env)
-    assert (task.stable_landing_reward(env) == 0).all()
+    assert (paid(env, "stable_landing") == 0).all()
 
 
 def test_jump_down_heading_braking_and_bounds(jump_down):
     env, task = jump_down, jump_down.task
     _stand(env)
     _move_base(env, yaw=math.pi / 2)
-    torch.testing.assert_close(task.heading_reward(env), torch.ones(2, dtype=torch.float64))
+    torch.testing.assert_close(paid(env, "heading"), torch.ones(2, dtype=torch.float64))
     _move_base(env, yaw=0.0)
     env.body_lin_vel = torch.zeros(2, env.model.nbody, 3, dtype=torch.float64)
     env.body_lin_vel[:, env.ids.foot_bodies, 2] = -1.5  # both feet near the ground, 1.5 m/s
-    torch.testing.assert_close(task.descent_braking_reward(env),
+    torch.testing.assert_close(paid(env, "descent_braking"),
                                torch.full((2,), 3.0, dtype=torch.float64))
     x_max = float(task.ladder.of_env("corridor")[:, 1].max())
     _move_base(env, dx=x_max + 0.5)
     task.bookkeep(env)
     assert task.failures(env)["out_of_bounds"].all()
-    assert (task.out_of_bounds_reward(env) == 1).all()
+    assert (paid(env, "out_of_bounds") == 1).all()
 
 
 def test_jump_down_bar_contact_counts_only_after_release(jump_down):
@@ -321,9 +327,9 @@ def test_jump_down_bar_contact_counts_only_after_release(jump_down):
     env.task.reset(env, torch.arange(2))  # hanging
     assert task.contacts.hand_contact.all()
     task.released[:] = False
-    assert (task.bar_contact_after_release_reward(env) == 0).all()
+    assert (paid(env, "bar_contact_after_release") == 0).all()
     task.released[:] = True
-    torch.testing.assert_close(task.bar_contact_after_release_reward(env),
+    torch.testing.assert_close(paid(env, "bar_contact_after_release"),
                                torch.full((2,), 2.0, dtype=torch.float64))
 
 
@@ -343,11 +349,11 @@ def test_fall_costs_200_on_the_falling_step_only(make_env, task_cls, cfg_cls):
     task = env.task
     terms = {t.name: t for t in task.reward_terms()}
     assert terms["fall"].weight == -200.0 and not terms["fall"].dt_scaled
-    assert (task.fall_event(env) == 0).all()  # standing / hanging: no fall
+    assert (paid(env, "fall") == 0).all()  # standing / hanging: no fall
     qpos = env.backend.qpos.clone()
     qpos[0, 2] = task.config.fall_height - 0.05  # env 0's base below the fall height
     env.backend.set_state(None, qpos, torch.zeros_like(env.backend.qvel))
-    assert task.fall_event(env).tolist() == [1.0, 0.0]
+    assert paid(env, "fall").tolist() == [1.0, 0.0]
     assert task.failures(env)["fell"].tolist() == [True, False]
 
 
@@ -360,12 +366,12 @@ def test_jump_down_release_clearance_pulls_the_hooks_off_before_the_release(jump
                                     [1.0, 1.0]], dtype=torch.float64)
     # env 0: one hook on the bar (0), one half way to saturation (0.5): mean 0.25.
     # env 1: no trigger yet, nothing.
-    torch.testing.assert_close(task.release_clearance_reward(env),
+    torch.testing.assert_close(paid(env, "release_clearance"),
                                torch.tensor([0.25, 0.0], dtype=torch.float64))
     c.hand_bar_dist = torch.full((2, 2), 5.0, dtype=torch.float64)
-    assert task.release_clearance_reward(env)[0].item() == 1.0  # saturates
+    assert paid(env, "release_clearance")[0].item() == 1.0  # saturates
     task.released[:] = True
-    assert (task.release_clearance_reward(env) == 0).all()  # done once released
+    assert (paid(env, "release_clearance") == 0).all()  # done once released
 
 
 def test_jump_down_release_turn_pays_the_forearm_roll_that_frees_the_hook(jump_down):
@@ -373,7 +379,7 @@ def test_jump_down_release_turn_pays_the_forearm_roll_that_frees_the_hook(jump_d
     task.goal.trigger[:] = torch.tensor([True, False])
     task.released[:] = False
     task.observe(env)
-    hanging = task.release_turn_reward(env)
+    hanging = paid(env, "release_turn")
     assert hanging[0].item() < 0.06  # plates in the swing plane (< 5 deg): normal along the bar
     assert hanging[1].item() == 0.0  # no trigger yet
     q = env.backend.qpos.clone()
@@ -383,6 +389,6 @@ def test_jump_down_release_turn_pays_the_forearm_roll_that_frees_the_hook(jump_d
     env.backend.set_state(None, q, torch.zeros_like(env.backend.qvel))
     task.observe(env)
     # Edge-on up to the roll axis' 12.9 deg tilt from the forearm (facts, axis_tilts_deg).
-    assert task.release_turn_reward(env)[0].item() > 0.85
+    assert paid(env, "release_turn")[0].item() > 0.85
     task.released[:] = True
-    assert (task.release_turn_reward(env) == 0).all()  # done once released
+    assert (paid(env, "release_turn") == 0).all()  # done once released

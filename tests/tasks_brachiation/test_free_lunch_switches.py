@@ -6,9 +6,16 @@ from __future__ import annotations
 
 import torch
 
+from sparsetrav.core.env.reward_terms import term_fn
 from sparsetrav.tasks.brachiation.brachiate import Brachiate, BrachiateConfig
 from sparsetrav.tasks.brachiation.jump_down import JumpDown, JumpDownConfig
 from sparsetrav.tasks.brachiation.jump_up import JumpUp, JumpUpConfig
+
+
+def paid(env, name: str) -> torch.Tensor:
+    """(N,) unweighted value of the task's declared reward term ``name``."""
+    return term_fn(env.task.config.rewards[name])(env)
+
 
 PROGRESS = ("progress_hand_l", "progress_hand_r", "progress_torso")
 
@@ -40,7 +47,7 @@ def test_jump_down_landing_terms_need_every_hook_unloaded(make_env):
     task.released[:] = True
     task.contacts.hand_load = torch.tensor([[0.0, 480.0], [0.0, 0.5]], dtype=torch.float64)
     assert task.landing_paid().tolist() == [False, True]
-    assert task.root_height_reward(env)[0] == 0.0 and task.root_height_reward(env)[1] >= 0.0
+    assert paid(env, "root_height")[0] == 0.0 and paid(env, "root_height")[1] >= 0.0
     plain = make_env(JumpDown, JumpDownConfig)
     plain.task.released[:] = True
     plain.task.contacts.hand_load = task.contacts.hand_load
@@ -59,8 +66,7 @@ def test_brachiate_trailing_progress_pays_the_farther_hook_only(make_env):
     # The leading hook seated on the goal bar pays nothing; the trailing one's approach does.
     task.progress.reset(torch.arange(2), torch.tensor([[1.0, 0.30, 0.30]] * 2))
     task.progress.update(torch.tensor([[1.0, 0.30, 0.0], [1.0, 0.20, 0.0]]))
-    paid = task.progress_hand_l(env)
-    assert paid.tolist() == [0.0, 5.0]
+    assert paid(env, "progress_hand_trailing").tolist() == [0.0, 5.0]
 
 
 def test_brachiate_progress_with_both_hooks_waits_for_the_swing_to_end_on_a_bar(make_env):

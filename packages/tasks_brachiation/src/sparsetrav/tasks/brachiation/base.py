@@ -15,9 +15,10 @@ from dataclasses import dataclass, field
 
 import torch
 
-from sparsetrav.core.env import RewardTerm, Task, TaskConfig
+from sparsetrav.core.env import Task, TaskConfig
 from sparsetrav.core.env.proprio import quat_rotate_inverse
 from sparsetrav.core.env.randomization import perturb_initial_state
+from sparsetrav.core.env.reward_terms import RewardTermConfig
 from sparsetrav.core.sim.mirror import AXIAL, POLAR, ColumnMirror
 from sparsetrav.tasks.brachiation.commands import GoalCommand
 from sparsetrav.tasks.brachiation.geometry import (
@@ -42,11 +43,21 @@ COMMAND_MIRROR = ColumnMirror(negate=(1,), width=3)
 AUX_MIRROR = ColumnMirror.join(ColumnMirror.vectors(POLAR), ColumnMirror.vectors(AXIAL))
 
 
-def progress_terms(weight: float, **terms) -> list[RewardTerm]:
-    """Closest-approach progress terms (name=fn), per event and forfeited by an episode
-    that fails (see :class:`~sparsetrav.core.env.rewards.RewardManager`)."""
-    return [RewardTerm(name, fn, weight, dt_scaled=False, forfeit_on_failure=True)
-            for name, fn in terms.items()]
+def progress_event(env, column: int) -> torch.Tensor:
+    """(N,) closest-approach progress events of ``env.task.progress`` column ``column``."""
+    return env.task.progress.events[:, column]
+
+
+def progress_term(column: int, weight: float) -> RewardTermConfig:
+    """A closest-approach progress term: per event, forfeited by an episode that fails
+    (see :class:`~sparsetrav.core.env.rewards.RewardManager`)."""
+    return RewardTermConfig(progress_event, weight, dt_scaled=False, forfeit_on_failure=True,
+                            params={"column": column})
+
+
+def fell_event(env) -> torch.Tensor:
+    """(N,) 1.0 on the step the robot falls (``env.task.fell``; a per-event term)."""
+    return env.task.fell(env).double()
 
 @dataclass(frozen=True)
 class LadderTaskConfig(TaskConfig):
@@ -236,7 +247,3 @@ class LadderTask(Task):
 
     def fell(self, env) -> torch.Tensor:
         return env.base_pos[:, 2] < self.config.fall_height
-
-    def fall_event(self, env) -> torch.Tensor:
-        """(N,) 1.0 on the step the robot falls (a per-event reward term)."""
-        return self.fell(env).double()

@@ -72,20 +72,61 @@ something while neither hook touches a bar: dropped off).
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import ClassVar
 
 import torch
 
-from sparsetrav.core.env import RewardTerm
-from sparsetrav.tasks.brachiation.base import LadderTask, LadderTaskConfig, progress_terms
+from sparsetrav.core.env.reward_terms import RewardTermConfig, weight_aliases
+from sparsetrav.tasks.brachiation.base import LadderTask, LadderTaskConfig, progress_term
 from sparsetrav.tasks.brachiation.geometry import closest_on_bars
 from sparsetrav.tasks.brachiation.progress import ClosestApproach
 from sparsetrav.tasks.brachiation.terrain.ladder import BRACHIATION_LADDER, LadderConfig
 
 HAND_PROGRESS = ("each", "trailing")
+#: the hand progress terms each ``hand_progress`` pays (progress columns: base, then the
+#: hooks: left, right, or with "trailing" the trailing hook, then the leading one)
+HAND_TERMS = {"each": ("progress_hand_l", "progress_hand_r"),
+              "trailing": ("progress_hand_trailing",)}
+PROGRESS_TERMS = ("progress_base", "progress_hand_l", "progress_hand_r",
+                  "progress_hand_trailing")
+
+
+# -- reward terms: fn(env) -> (N,); the task's state is env.task (a Brachiate) ----------
+def goal_tracking(env) -> torch.Tensor:
+    d = env.task.goal.distance_xy(env.base_pos)
+    return 1.0 / (1.0 + d**2 / env.task.config.goal_tracking_scale)
+
+
+def stagnation(env) -> torch.Tensor:
+    return env.task.stagnated.double()
+
+
+def dropped_event(env) -> torch.Tensor:
+    """(N,) 1.0 on the step the robot drops off (``env.task.dropped``)."""
+    return env.task.dropped(env).double()
+
+
+def brachiate_rewards() -> dict[str, RewardTermConfig]:
+    """The brachiation block (module docstring), in logging order."""
+    return {
+        "goal_tracking": RewardTermConfig(goal_tracking, 10.0),
+        "progress_base": progress_term(0, 5.0),
+        "progress_hand_l": progress_term(1, 5.0),
+        "progress_hand_r": progress_term(2, 5.0),
+        # The leading hook (column 2 under "trailing") pays nothing.
+        "progress_hand_trailing": progress_term(1, 5.0),
+        "stagnation": RewardTermConfig(stagnation, -200.0, dt_scaled=False),
+        # Per event, on the step the robot drops off (our addition, module docstring).
+        "fall": RewardTermConfig(dropped_event, -400.0, dt_scaled=False),
+    }
 
 
 @dataclass(frozen=True)
 class BrachiateConfig(LadderTaskConfig):
+    #: the flat weight keys of saved run configs: ``fall=W`` is ``rewards.fall.weight=W``
+    override_aliases: ClassVar[dict[str, tuple[str, ...]]] = weight_aliases(
+        brachiate_rewards(), progress=PROGRESS_TERMS)
+
     episode_length_s: float = 10.0
     ladder: LadderConfig = field(default_factory=lambda: BRACHIATION_LADDER)
     goal_radius: float = 0.15
@@ -103,11 +144,9 @@ class BrachiateConfig(LadderTaskConfig):
     bar; "trailing": one term, progress_hand_trailing, pays the approach of the hook
     farther from it (module docstring, "Free lunch")."""
     """Episode ends if no progress step is gained for this long away from the goal [s]."""
-    goal_tracking: float = 10.0
-    progress: float = 5.0
-    stagnation: float = -200.0
-    fall: float = -400.0
-    """Per event, on the step the robot drops off (our addition, see the module docstring)."""
+    rewards: dict[str, RewardTermConfig] = field(default_factory=brachiate_rewards)
+    """The reward block (module docstring); ``hand_progress`` picks the hand progress terms
+    paid (:data:`HAND_TERMS`); ``rewards.<name>.weight=0`` drops a term."""
 
     def __post_init__(self) -> None:
         super().__post_init__()
@@ -207,37 +246,11 @@ class Brachiate(LadderTask):
         return torch.stack([idle, self.reached.double()], dim=1)
 
     # -- rewards ----------------------------------------------------------------------
-    def goal_tracking(self, env) -> torch.Tensor:
-        d = self.goal.distance_xy(env.base_pos)
-        return 1.0 / (1.0 + d**2 / self.config.goal_tracking_scale)
-
-    def progress_base(self, env) -> torch.Tensor:
-        return self.progress.events[:, 0]
-
-    def progress_hand_l(self, env) -> torch.Tensor:
-        return self.progress.events[:, 1]
-
-    def progress_hand_r(self, env) -> torch.Tensor:
-        return self.progress.events[:, 2]
-
-    def stagnation(self, env) -> torch.Tensor:
-        return self.stagnated.double()
-
-    def fall(self, env) -> torch.Tensor:
-        return self.dropped(env).double()
-
-    def reward_terms(self) -> list[RewardTerm]:
-        c = self.config
-        # Trailing: the hook column 1 is the trailing hook; the leading one pays nothing.
-        hands = ({"progress_hand_trailing": self.progress_hand_l} if c.hand_progress == "trailing"
-                 else {"progress_hand_l": self.progress_hand_l,
-                       "progress_hand_r": self.progress_hand_r})
-        return [
-            RewardTerm("goal_tracking", self.goal_tracking, c.goal_tracking),
-            *progress_terms(c.progress, progress_base=self.progress_base, **hands),
-            RewardTerm("stagnation", self.stagnation, c.stagnation, dt_scaled=False),
-            RewardTerm("fall", self.fall, c.fall, dt_scaled=False),
-        ]
+    def reward_configs(self) -> dict[str, RewardTermConfig]:
+        """The declared terms, less the hand progress terms ``hand_progress`` does not pay."""
+        unpaid = {n for key, names in HAND_TERMS.items() if key != self.config.hand_progress
+                  for n in names}
+        return {name: term for name, term in self.config.rewards.items() if name not in unpaid}
 
     # -- terminations -------------------------------------------------------------------
     def dropped(self, env) -> torch.Tensor:

@@ -71,18 +71,100 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import ClassVar
 
 import torch
 
-from sparsetrav.core.env import BalanceAssistConfig, RewardTerm
+from sparsetrav.core.env import BalanceAssistConfig
 from sparsetrav.core.env.proprio import quat_rotate
+from sparsetrav.core.env.reward_terms import RewardTermConfig, weight_aliases
 from sparsetrav.core.env.streak import extend_streak
-from sparsetrav.tasks.brachiation.base import LadderTask, LadderTaskConfig
+from sparsetrav.tasks.brachiation.base import LadderTask, LadderTaskConfig, fell_event
 from sparsetrav.tasks.brachiation.geometry import CONTACT_THRESHOLD_N, uprightness, yaw
+
+
+# -- reward terms: fn(env) -> (N,); the task's state is env.task (a JumpDown) -----------
+def landing_contact(env) -> torch.Tensor:
+    task = env.task
+    low = task.foot_z(env) < (task.bar_z - task.config.landing_below_bar)[:, None]
+    return (task.contacts.foot_contact & low).sum(dim=1).double() * task.landing_paid()
+
+
+def root_height(env) -> torch.Tensor:
+    task = env.task
+    err = (env.base_pos[:, 2] - task.stand_height) / task.config.root_height_sigma
+    return torch.exp(-err**2) * task.landing_paid()
+
+
+def descent_braking(env) -> torch.Tensor:
+    task = env.task
+    speed = torch.linalg.norm(env.body_lin_vel[:, env.ids.foot_bodies], dim=-1)
+    return (speed * (task.foot_z(env) < task.config.near_ground)).sum(dim=1)
+
+
+def release_clearance(env) -> torch.Tensor:
+    task = env.task
+    gap = task.contacts.hand_bar_dist - task.config.grasp_radius
+    free = (gap / task.config.release_clearance_m).clamp(0.0, 1.0).mean(dim=1)
+    return free * (task.goal.trigger & ~task.released)
+
+
+def release_turn(env) -> torch.Tensor:
+    task = env.task
+    c = task.contacts
+    hooks = env.ids.hand_bodies
+    normal = torch.zeros(env.num_envs, len(hooks), 3, dtype=torch.float64)
+    normal[..., 1] = 1.0  # the hook bodies' y axis is the plate normal (robot model)
+    normal = quat_rotate(env.backend.xquat[:, hooks], normal)
+    ends = task.ladder.of_env("endpoints")[torch.arange(env.num_envs)[:, None], c.hand_bar]
+    axis = torch.nn.functional.normalize(ends[..., 1, :] - ends[..., 0, :], dim=-1)
+    # Linear in the turn angle: 1 - |cos| would be flat (θ²/2) where exploration starts.
+    cos = (normal * axis).sum(dim=-1).abs().clamp(0.0, 1.0)
+    turned = (torch.acos(cos) / (0.5 * math.pi)).mean(dim=1)
+    return turned * (task.goal.trigger & ~task.released)
+
+
+def bar_contact_after_release(env) -> torch.Tensor:
+    task = env.task
+    return (task.contacts.hand_contact.sum(dim=1) * task.released).double()
+
+
+def heading(env) -> torch.Tensor:
+    return 1.0 - torch.cos(yaw(env.base_quat))
+
+
+def stable_landing(env) -> torch.Tensor:
+    task = env.task
+    at_end = (env.episode_length_buf >= env.max_episode_length) & ~env.terminated
+    return (at_end & task.landed_upright(env)).double()
+
+
+def out_of_bounds(env) -> torch.Tensor:
+    return env.task.left_bounds.double()
+
+def jump_down_rewards() -> dict[str, RewardTermConfig]:
+    """The jump-down block (module docstring), in logging order."""
+    return {
+        "landing_contact": RewardTermConfig(landing_contact, 5.0),
+        "root_height": RewardTermConfig(root_height, 3.0),
+        "descent_braking": RewardTermConfig(descent_braking, -0.25),
+        "bar_contact_after_release": RewardTermConfig(bar_contact_after_release, -1.0),
+        "heading": RewardTermConfig(heading, -2.0),
+        "release_clearance": RewardTermConfig(release_clearance, 2.0),
+        "release_turn": RewardTermConfig(release_turn, 2.0),
+        "stable_landing": RewardTermConfig(stable_landing, 100.0, dt_scaled=False),
+        "out_of_bounds": RewardTermConfig(out_of_bounds, -200.0, dt_scaled=False),
+        # Per event, on the step the robot falls (our addition, see the module docstring).
+        "fall": RewardTermConfig(fell_event, -200.0, dt_scaled=False),
+    }
 
 
 @dataclass(frozen=True)
 class JumpDownConfig(LadderTaskConfig):
+    #: the flat weight keys of saved run configs: ``fall=W`` is ``rewards.fall.weight=W``
+    override_aliases: ClassVar[dict[str, tuple[str, ...]]] = weight_aliases(
+        jump_down_rewards(), out_of_bounds_penalty=("out_of_bounds",))
+
     episode_length_s: float = 4.0
     balance_assist: BalanceAssistConfig = field(
         default_factory=lambda: BalanceAssistConfig(enabled=True))
@@ -95,19 +177,10 @@ class JumpDownConfig(LadderTaskConfig):
     """Width of the root-height kernel [m]."""
     near_ground: float = 0.15
     """Feet below this height are "near the ground" for descent braking [m]."""
-    fall: float = -200.0
-    """Per event, on the step the robot falls (our addition, see the module docstring)."""
     upright_cos: float = 0.9
     """Cosine of the base tilt above which the robot counts as upright."""
-    landing_contact: float = 5.0
-    root_height: float = 3.0
-    descent_braking: float = -0.25
-    bar_contact_after_release: float = -1.0
-    heading: float = -2.0
-    stable_landing: float = 100.0
-    out_of_bounds_penalty: float = -200.0
-    release_clearance: float = 2.0
-    release_turn: float = 2.0
+    rewards: dict[str, RewardTermConfig] = field(default_factory=jump_down_rewards)
+    """The reward block (module docstring); ``rewards.<name>.weight=0`` drops a term."""
     release_clearance_m: float = 0.15
     """Hook-to-bar clearance [m] at which the release_clearance term saturates."""
     landing_hooks_free: bool = False
@@ -204,42 +277,6 @@ class JumpDown(LadderTask):
             return self.released
         return self.released & ~(self.contacts.hand_load > CONTACT_THRESHOLD_N).any(dim=1)
 
-    def landing_contact_reward(self, env) -> torch.Tensor:
-        low = self.foot_z(env) < (self.bar_z - self.config.landing_below_bar)[:, None]
-        return (self.contacts.foot_contact & low).sum(dim=1).double() * self.landing_paid()
-
-    def root_height_reward(self, env) -> torch.Tensor:
-        err = (env.base_pos[:, 2] - self.stand_height) / self.config.root_height_sigma
-        return torch.exp(-err**2) * self.landing_paid()
-
-    def descent_braking_reward(self, env) -> torch.Tensor:
-        speed = torch.linalg.norm(env.body_lin_vel[:, env.ids.foot_bodies], dim=-1)
-        return (speed * (self.foot_z(env) < self.config.near_ground)).sum(dim=1)
-
-    def release_clearance_reward(self, env) -> torch.Tensor:
-        gap = self.contacts.hand_bar_dist - self.config.grasp_radius
-        free = (gap / self.config.release_clearance_m).clamp(0.0, 1.0).mean(dim=1)
-        return free * (self.goal.trigger & ~self.released)
-
-    def release_turn_reward(self, env) -> torch.Tensor:
-        c = self.contacts
-        hooks = env.ids.hand_bodies
-        normal = torch.zeros(env.num_envs, len(hooks), 3, dtype=torch.float64)
-        normal[..., 1] = 1.0  # the hook bodies' y axis is the plate normal (robot model)
-        normal = quat_rotate(env.backend.xquat[:, hooks], normal)
-        ends = self.ladder.of_env("endpoints")[torch.arange(env.num_envs)[:, None], c.hand_bar]
-        axis = torch.nn.functional.normalize(ends[..., 1, :] - ends[..., 0, :], dim=-1)
-        # Linear in the turn angle: 1 - |cos| would be flat (θ²/2) where exploration starts.
-        cos = (normal * axis).sum(dim=-1).abs().clamp(0.0, 1.0)
-        turned = (torch.acos(cos) / (0.5 * math.pi)).mean(dim=1)
-        return turned * (self.goal.trigger & ~self.released)
-
-    def bar_contact_after_release_reward(self, env) -> torch.Tensor:
-        return (self.contacts.hand_contact.sum(dim=1) * self.released).double()
-
-    def heading_reward(self, env) -> torch.Tensor:
-        return 1.0 - torch.cos(yaw(env.base_quat))
-
     def landed_upright(self, env) -> torch.Tensor:
         """(N,) both feet down, hooks free, upright, at standing height and nearly still."""
         c = self.contacts
@@ -247,32 +284,6 @@ class JumpDown(LadderTask):
                 & (uprightness(env.base_quat) > self.config.upright_cos)
                 & ((env.base_pos[:, 2] - self.stand_height).abs() < 0.25)
                 & (torch.linalg.norm(env.backend.qvel[:, :3], dim=1) < 0.5))
-
-    def stable_landing_reward(self, env) -> torch.Tensor:
-        at_end = (env.episode_length_buf >= env.max_episode_length) & ~env.terminated
-        return (at_end & self.landed_upright(env)).double()
-
-    def out_of_bounds_reward(self, env) -> torch.Tensor:
-        return self.left_bounds.double()
-
-    def reward_terms(self) -> list[RewardTerm]:
-        c = self.config
-        return [
-            RewardTerm("landing_contact", self.landing_contact_reward, c.landing_contact),
-            RewardTerm("root_height", self.root_height_reward, c.root_height),
-            RewardTerm("descent_braking", self.descent_braking_reward, c.descent_braking),
-            RewardTerm("bar_contact_after_release", self.bar_contact_after_release_reward,
-                       c.bar_contact_after_release),
-            RewardTerm("heading", self.heading_reward, c.heading),
-            RewardTerm("release_clearance", self.release_clearance_reward,
-                       c.release_clearance),
-            RewardTerm("release_turn", self.release_turn_reward, c.release_turn),
-            RewardTerm("stable_landing", self.stable_landing_reward, c.stable_landing,
-                       dt_scaled=False),
-            RewardTerm("out_of_bounds", self.out_of_bounds_reward, c.out_of_bounds_penalty,
-                       dt_scaled=False),
-            RewardTerm("fall", self.fall_event, c.fall, dt_scaled=False),
-        ]
 
     # -- terminations -------------------------------------------------------------------
     def failures(self, env) -> dict[str, torch.Tensor]:

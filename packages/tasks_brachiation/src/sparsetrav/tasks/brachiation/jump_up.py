@@ -75,14 +75,21 @@ Failures: ``fell`` (base below ``fall_height``).
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import ClassVar
 
 import torch
 
-from sparsetrav.core.env import BalanceAssistConfig, RewardTerm
+from sparsetrav.core.env import BalanceAssistConfig
 from sparsetrav.core.env.randomization import perturb_initial_state
+from sparsetrav.core.env.reward_terms import RewardTermConfig, weight_aliases
 from sparsetrav.core.env.standing_start import StandingStartProbe, settle_standing_start
 from sparsetrav.core.env.streak import extend_streak
-from sparsetrav.tasks.brachiation.base import LadderTask, LadderTaskConfig, progress_terms
+from sparsetrav.tasks.brachiation.base import (
+    LadderTask,
+    LadderTaskConfig,
+    fell_event,
+    progress_term,
+)
 from sparsetrav.tasks.brachiation.geometry import closest_on_bars
 from sparsetrav.tasks.brachiation.hang_start import NominalPoseConfig
 from sparsetrav.tasks.brachiation.progress import ClosestApproach
@@ -90,10 +97,58 @@ from sparsetrav.tasks.brachiation.scoring import UP_HOLD_S
 from sparsetrav.tasks.brachiation.start_clearance import clear_of_posts
 
 GRAVITY = 9.81  # [m/s²]
+PROGRESS_TERMS = ("progress_hand_l", "progress_hand_r", "progress_torso")
+
+
+# -- reward terms: fn(env) -> (N,); the task's state is env.task (a JumpUp) -------------
+def hand_tracking(env) -> torch.Tensor:
+    task = env.task
+    d = task.contacts.hand_bar_dist / task.config.tracking_sigma
+    return torch.exp(-d**2).mean(dim=1)
+
+
+def torso_tracking(env) -> torch.Tensor:
+    task = env.task
+    return torch.exp(-(task.torso_distance(env) / task.config.tracking_sigma) ** 2)
+
+
+def contact_at_bar(env) -> torch.Tensor:
+    return env.task.contacts.hand_at_bar.sum(dim=1).double()
+
+
+def grasp_load(env) -> torch.Tensor:
+    return env.task.contacts.hand_load.sum(dim=1) / env.task.weight
+
+
+def hold_bonus(env) -> torch.Tensor:
+    return env.task.held_for(env.task.grasp_steps, env).double()
+
+
+def hang_bonus(env) -> torch.Tensor:
+    return env.task.held_for(env.task.stable_hang_steps, env).double()
+
+
+def jump_up_rewards() -> dict[str, RewardTermConfig]:
+    """The jump-up block (module docstring), in logging order."""
+    return {
+        "hand_tracking": RewardTermConfig(hand_tracking, 5.0),
+        "torso_tracking": RewardTermConfig(torso_tracking, 5.0),
+        **{name: progress_term(k, 2.0) for k, name in enumerate(PROGRESS_TERMS)},
+        "contact_at_bar": RewardTermConfig(contact_at_bar, 2.0),
+        "grasp_load": RewardTermConfig(grasp_load, 1.0),
+        "hold_bonus": RewardTermConfig(hold_bonus, 1.0),
+        "hang_bonus": RewardTermConfig(hang_bonus, 5.0),
+        # Per event, on the step the robot falls (our addition, see the module docstring).
+        "fall": RewardTermConfig(fell_event, -200.0, dt_scaled=False),
+    }
 
 
 @dataclass(frozen=True)
 class JumpUpConfig(LadderTaskConfig):
+    #: the flat weight keys of saved run configs: ``fall=W`` is ``rewards.fall.weight=W``
+    override_aliases: ClassVar[dict[str, tuple[str, ...]]] = weight_aliases(
+        jump_up_rewards(), progress=PROGRESS_TERMS)
+
     episode_length_s: float = 4.0
     balance_assist: BalanceAssistConfig = field(
         default_factory=lambda: BalanceAssistConfig(enabled=True))
@@ -118,15 +173,8 @@ class JumpUpConfig(LadderTaskConfig):
     success_hang_s: float = UP_HOLD_S
     """Hanging this long in a row makes the episode a success [s] (the sim-to-sim
     suite's Up, ``tasks.brachiation.scoring.UP_HOLD_S``)."""
-    hand_tracking: float = 5.0
-    torso_tracking: float = 5.0
-    progress: float = 2.0
-    contact_at_bar: float = 2.0
-    grasp_load: float = 1.0
-    hold_bonus: float = 1.0
-    hang_bonus: float = 5.0
-    fall: float = -200.0
-    """Per event, on the step the robot falls (our addition, see the module docstring)."""
+    rewards: dict[str, RewardTermConfig] = field(default_factory=jump_up_rewards)
+    """The reward block (module docstring); ``rewards.<name>.weight=0`` drops a term."""
     progress_feet_free_s: float = 0.0
     """> 0: progress pays only once both feet have been free this long in a row [s];
     approach made before moves the closest-approach reference without pay (module
@@ -243,50 +291,6 @@ class JumpUp(LadderTask):
         need = self.config.success_hang_s / env.dt
         return torch.stack([self.hang_steps / need, self.best_hang_steps / need,
                             self.feet_free_steps * env.dt], dim=1).double()
-
-    # -- rewards ----------------------------------------------------------------------
-    def hand_tracking(self, env) -> torch.Tensor:
-        d = self.contacts.hand_bar_dist / self.config.tracking_sigma
-        return torch.exp(-d**2).mean(dim=1)
-
-    def torso_tracking(self, env) -> torch.Tensor:
-        return torch.exp(-(self.torso_distance(env) / self.config.tracking_sigma) ** 2)
-
-    def progress_hand_l(self, env) -> torch.Tensor:
-        return self.progress.events[:, 0]
-
-    def progress_hand_r(self, env) -> torch.Tensor:
-        return self.progress.events[:, 1]
-
-    def progress_torso(self, env) -> torch.Tensor:
-        return self.progress.events[:, 2]
-
-    def contact_at_bar(self, env) -> torch.Tensor:
-        return self.contacts.hand_at_bar.sum(dim=1).double()
-
-    def grasp_load(self, env) -> torch.Tensor:
-        return self.contacts.hand_load.sum(dim=1) / self.weight
-
-    def hold_bonus(self, env) -> torch.Tensor:
-        return self.held_for(self.grasp_steps, env).double()
-
-    def hang_bonus(self, env) -> torch.Tensor:
-        return self.held_for(self.stable_hang_steps, env).double()
-
-    def reward_terms(self) -> list[RewardTerm]:
-        c = self.config
-        return [
-            RewardTerm("hand_tracking", self.hand_tracking, c.hand_tracking),
-            RewardTerm("torso_tracking", self.torso_tracking, c.torso_tracking),
-            *progress_terms(c.progress, progress_hand_l=self.progress_hand_l,
-                            progress_hand_r=self.progress_hand_r,
-                            progress_torso=self.progress_torso),
-            RewardTerm("contact_at_bar", self.contact_at_bar, c.contact_at_bar),
-            RewardTerm("grasp_load", self.grasp_load, c.grasp_load),
-            RewardTerm("hold_bonus", self.hold_bonus, c.hold_bonus),
-            RewardTerm("hang_bonus", self.hang_bonus, c.hang_bonus),
-            RewardTerm("fall", self.fall_event, c.fall, dt_scaled=False),
-        ]
 
     # -- terminations -------------------------------------------------------------------
     def failures(self, env) -> dict[str, torch.Tensor]:

@@ -30,12 +30,12 @@ the jump-down stable-landing condition, in the ``jump_down`` phase.
 
 from __future__ import annotations
 
-import dataclasses
 from dataclasses import dataclass, field
 
 import torch
 
 from sparsetrav.core.env import RewardTerm
+from sparsetrav.core.env.reward_terms import TaskView, build_terms
 from sparsetrav.core.env.streak import extend_streak
 from sparsetrav.tasks.brachiation.base import LadderTask, LadderTaskConfig
 from sparsetrav.tasks.brachiation.brachiate import Brachiate, BrachiateConfig
@@ -133,19 +133,20 @@ class Traverse(LadderTask):
         return self.current.clone()
 
     def reward_terms(self) -> list[RewardTerm]:
+        """Each phase block's declared terms (:meth:`reward_configs` of the block, every
+        field as the standalone teacher's), named ``<phase>_<term>``, paid only in that
+        phase and reading that block's state."""
         terms = []
         for index, (name, block) in enumerate(self.blocks.items()):
-            for term in block.reward_terms():
-                # replace(), not a new RewardTerm: every other field (dt_scaled,
-                # forfeit_on_failure, ...) stays the standalone teacher's.
-                terms.append(dataclasses.replace(term, name=f"{name}_{term.name}",
-                                                 fn=self._in_phase(term.fn, index)))
+            terms += build_terms(block.reward_configs(), prefix=f"{name}_",
+                                 wrap=lambda fn, i=index, b=block: self._in_phase(fn, i, b))
         return terms
 
-    def _in_phase(self, fn, index: int):
-        """``fn`` paid only by envs whose active phase is ``index``."""
+    def _in_phase(self, fn, index: int, block: LadderTask):
+        """``fn`` called on ``block``'s view of the env, paid only by envs whose active phase
+        is ``index``."""
         def masked(env) -> torch.Tensor:
-            return fn(env) * (self.current == index)
+            return fn(TaskView(env, block)) * (self.current == index)
         masked.__name__ = f"{getattr(fn, '__name__', 'term')}_in_{self.phases[index]}"
         return masked
 
