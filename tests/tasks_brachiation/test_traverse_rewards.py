@@ -26,6 +26,9 @@ def test_each_phase_pays_what_its_teacher_pays_on_the_same_states(make_env):
     env = make_env(Traverse, TraverseConfig, num_envs=n)
     task, manager = env.task, env.rewards
     assert "forfeit" in manager.names, "the traverse must forfeit progress on failure"
+    # One ladder, goal and contact state: the blocks read the traverse's.
+    assert all(block.shared is task.shared for block in task.blocks.values())
+    assert task.blocks["jump_down"].contacts is task.contacts
     # Envs 2-3 begin in brachiate and 4-5 in jump-down, as the phase detector would
     # start them, so every block is paid within a few steps.
     for phase, name, ids in ((BRACHIATE, "brachiate", [2, 3]), (JUMP_DOWN, "jump_down", [4, 5])):

@@ -28,6 +28,7 @@ from sparsetrav.tasks.brachiation.geometry import (
     points_in_body,
 )
 from sparsetrav.tasks.brachiation.hang_start import (
+    HangReference,
     HangStarts,
     NominalPoseConfig,
     hang_reference,
@@ -108,41 +109,87 @@ class ContactState(types.SimpleNamespace):
     """
 
 
+@dataclass
+class LadderShared:
+    """What the ladder tasks of one env read in common, filled by :meth:`LadderTask.setup`
+    (a traverse's phase blocks hold their traverse's: one ladder, goal and contact state).
+
+    ladder: the ladder pool of the scene; sensors: hand and foot contact sensors; ref: the
+    reference hang; cup_local (2, 3): a point on each hook's centre line at seat depth, in
+    the hook's frame [m]; cup_offset: a seated bar's distance from that line [m]; nominal
+    (J,): joint targets at zero action [rad]; stand_qpos (nq,): the standing keyframe;
+    goal: the goal command; contacts: this step's :class:`ContactState`; hang: the settled
+    hanging starts (None unless the task starts hanging).
+    """
+
+    ladder: LadderScene
+    sensors: ContactSensors | None = None
+    ref: HangReference | None = None
+    cup_local: torch.Tensor | None = None
+    cup_offset: float = 0.0
+    nominal: torch.Tensor | None = None
+    stand_qpos: torch.Tensor | None = None
+    goal: GoalCommand | None = None
+    contacts: ContactState = field(default_factory=ContactState)
+    hang: HangStarts | None = None
+
+
+def _shared(name: str) -> property:
+    return property(lambda self: getattr(self.shared, name),
+                    doc=f"``shared.{name}`` (:class:`LadderShared`).")
+
+
 class LadderTask(Task):
-    """Shared construction and bookkeeping of the ladder tasks; see the module docstring."""
+    """Shared construction and bookkeeping of the ladder tasks; see the module docstring.
+
+    The state every ladder task reads (ladder, sensors, ref, cup_local, cup_offset,
+    nominal, stand_qpos, goal, contacts, hang) lives in :attr:`shared`, a
+    :class:`LadderShared`; the attributes of those names read it.
+    """
 
     config: LadderTaskConfig
+    shared: LadderShared
     #: whether reset starts hanging (then per-variant hanging starts are settled at setup)
     starts_hanging: bool = False
 
+    ladder = _shared("ladder")
+    sensors = _shared("sensors")
+    ref = _shared("ref")
+    cup_local = _shared("cup_local")
+    cup_offset = _shared("cup_offset")
+    nominal = _shared("nominal")
+    stand_qpos = _shared("stand_qpos")
+    goal = _shared("goal")
+    contacts = _shared("contacts")
+    hang = _shared("hang")
+
     # -- construction -------------------------------------------------------------
     def build_scene(self, env):
-        self.ladder = LadderScene(self.config.ladder, self.config.terrain_variants, env.np_rng,
-                                  self.config.terrain_levels)
+        self.shared = LadderShared(LadderScene(self.config.ladder, self.config.terrain_variants,
+                                               env.np_rng, self.config.terrain_levels))
         return self.ladder.build_scene(env)
 
     def setup(self, env) -> None:
-        self.ladder.bind(env)
-        self.sensors = ContactSensors(env)
-        self.ref = hang_reference(env)
+        s = self.shared
+        s.ladder.bind(env)
+        s.sensors = ContactSensors(env)
+        s.ref = hang_reference(env)
         # The hook's centre line at seat depth: a bar seated in the front or the back cup
         # lies ``cup_offset`` from it, so distances beyond that offset are placement errors.
-        self.cup_local = self.ref.seat_local.clone()
-        self.cup_local[:, 0] = 0.0
-        self.cup_offset = float(self.ref.seat_local[:, 0].abs().mean())
-        self.nominal = nominal_pose(env, self.ref, self.config.nominal)
-        env.action_offset[:] = self.nominal  # zero action = the nominal hang pose
+        s.cup_local = s.ref.seat_local.clone()
+        s.cup_local[:, 0] = 0.0
+        s.cup_offset = float(s.ref.seat_local[:, 0].abs().mean())
+        s.nominal = nominal_pose(env, s.ref, self.config.nominal)
+        env.action_offset[:] = s.nominal  # zero action = the nominal hang pose
         env.backend.reset([0], keyframe=env.robot.scene_keyframes["standing"])
-        self.stand_qpos = env.backend.qpos[0].clone()
-        self.goal = GoalCommand(env.num_envs)
-        self.hang: HangStarts | None = None
+        s.stand_qpos = env.backend.qpos[0].clone()
+        s.goal = GoalCommand(env.num_envs)
         if self.starts_hanging:
-            self.hang = settle_hang_starts(env, self.ladder, self.start_bars(env), self.ref,
-                                           self.nominal, self.config.nominal)
-            if not self.hang.ok.any():
+            s.hang = settle_hang_starts(env, s.ladder, self.start_bars(env), s.ref, s.nominal,
+                                        self.config.nominal)
+            if not s.hang.ok.any():
                 raise RuntimeError("no ladder variant gave a hanging start; check "
                                    "NominalPoseConfig (the legs may touch the floor)")
-        self.contacts = ContactState()
         site = env.robot.lidar_site
         self._lidar_site = env.backend.layout.site(site) if site else 0
         self.setup_task(env)

@@ -44,10 +44,6 @@ from sparsetrav.tasks.brachiation.jump_up import JumpUp, JumpUpConfig
 
 JUMP_UP, BRACHIATE, JUMP_DOWN = 0, 1, 2
 
-# What the phase blocks take over from the traverse (they share its ladder and state).
-_SHARED = ("ladder", "sensors", "ref", "cup_local", "cup_offset", "nominal",
-           "stand_qpos", "goal", "contacts", "hang")
-
 
 def next_phase(phase: torch.Tensor, hang_steps: torch.Tensor, confirm_steps: int,
                trigger: torch.Tensor) -> torch.Tensor:
@@ -92,8 +88,7 @@ class Traverse(LadderTask):
 
     def setup_task(self, env) -> None:
         for block in self.blocks.values():
-            for attr in _SHARED:
-                setattr(block, attr, getattr(self, attr))
+            block.shared = self.shared  # one ladder, goal and contact state for all phases
             block.setup_task(env)
         n = env.num_envs
         self.current = torch.zeros(n, dtype=torch.long)
