@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 
 import torch
 
-from sparsetrav.core.env.rewards import RewardTerm
+from sparsetrav.core.env.reward_terms import RewardTermConfig
 from sparsetrav.core.env.task import Task, TaskConfig
 from sparsetrav.core.env.terrain_pool import TerrainPool
 from sparsetrav_example_task.plugin import SteppingStones, SteppingStonesConfig
@@ -31,6 +31,9 @@ class StoneWalkConfig(TaskConfig):
     goal_ahead: float = 1.0  # goal x ahead of the start
     goal_radius: float = 0.3  # planar base distance that counts as reached
     min_base_height: float = 0.3  # base z below this is a fall
+    # The reward block as data (core.env.reward_terms): name -> function, weight, flags.
+    rewards: dict[str, RewardTermConfig] = field(default_factory=lambda: {
+        "goal_tracking": RewardTermConfig(goal_tracking, 1.0)})
 
 
 def _yaw(quat: torch.Tensor) -> torch.Tensor:
@@ -89,9 +92,6 @@ class StoneWalk(Task):
 
     def privileged(self, env) -> torch.Tensor:
         return torch.cat([self.command(env), env.base_pos[:, 2:3]], dim=1)
-
-    def reward_terms(self) -> list[RewardTerm]:
-        return [RewardTerm("goal_tracking", goal_tracking, 1.0)]
 
     def failures(self, env) -> dict[str, torch.Tensor]:
         return {"base_too_low": env.base_pos[:, 2] < self.config.min_base_height}

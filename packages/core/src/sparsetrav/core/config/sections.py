@@ -1,7 +1,8 @@
 """One ``--set`` key space for every command: ``env.*``, ``task.*`` and the command's own.
 
 ``env.<EnvConfig key>`` (``env.sim.nthread=1``, ``env.curriculum.initial_level=0``) and
-``task.<task config key>`` (``task.lidar=false``) mean the same in ``train``,
+``task.<task config key>`` (``task.lidar=false``; a reward term's fields as
+``task.rewards.<term>.weight=0``) mean the same in ``train``,
 ``distill``, ``evaluate``, ``env rollout`` and ``render``; any other key is a field
 of the command's own config (``ppo.learning_rate`` of ``train``, ``bc.schedule`` of
 ``distill``, ``profile.cone`` of ``evaluate``). A run config keeps its env and task
