@@ -4,6 +4,7 @@ build into the manager's (weight 0 drops one)."""
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 from typing import ClassVar
 
@@ -11,13 +12,9 @@ import pytest
 import torch
 
 from sparsetrav.core.config import ConfigError, apply_overrides, dump_yaml
-from sparsetrav.core.env.reward_terms import (
-    RewardTermConfig,
-    TaskView,
-    build_terms,
-    weight_aliases,
-)
+from sparsetrav.core.env.reward_terms import RewardTermConfig, build_terms, weight_aliases
 from sparsetrav.core.env.rewards import RewardManager
+from sparsetrav.core.env.term_env import TermEnv
 
 
 def speed(env, scale: float = 1.0) -> torch.Tensor:
@@ -94,11 +91,17 @@ def test_terms_build_with_params_and_weight_zero_drops_one():
                                torch.tensor([2.0, 6.0], dtype=torch.float32))
 
 
-def test_task_view_swaps_only_the_task():
-    env, block = ToyEnv(), type("Block", (), {"fallen": torch.tensor([True, True])})()
-    view = TaskView(env, block)
-    assert view.speed is env.speed and view.task is block
-    assert fell(view).tolist() == [1.0, 1.0]
+def test_term_env_view_swaps_only_the_task():
+    env = ToyEnv()
+    for f in dataclasses.fields(TermEnv):
+        if not hasattr(env, f.name):
+            setattr(env, f.name, object())
+    view = TermEnv.of(env)
+    assert view.task is env.task and view.base_pos is env.base_pos
+    block = type("Block", (), {"fallen": torch.tensor([True, True])})()
+    phase = view.term_env(block)
+    assert phase.task is block and phase.backend is view.backend and view.task is env.task
+    assert fell(phase).tolist() == [1.0, 1.0] and view.term_env() is view
 
 
 def test_a_config_with_terms_dumps_as_yaml():

@@ -6,7 +6,6 @@ from __future__ import annotations
 
 import torch
 
-from sparsetrav.core.env.reward_terms import TaskView
 from sparsetrav.core.env.rewards import RewardManager
 from sparsetrav.tasks.brachiation.traverse import BRACHIATE, JUMP_DOWN, Traverse, TraverseConfig
 
@@ -51,7 +50,7 @@ def test_each_phase_pays_what_its_teacher_pays_on_the_same_states(make_env):
             # A teacher's episode starts when its phase does: out of phase, nothing accrues.
             teacher.episode_sums[~rows] = 0.0
             # The teacher's terms read its own block's state (env.task = the block).
-            teacher.compute(TaskView(e, task.blocks[name]), failed, void)
+            teacher.compute(e.term_env(task.blocks[name]), failed, void)
             if not rows.any():
                 continue
             for j, term in enumerate(teacher.names):

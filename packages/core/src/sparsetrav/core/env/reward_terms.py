@@ -9,10 +9,12 @@ called with. A task config keeps its terms in a field ``rewards``
 (``dict[str, RewardTermConfig]``, in the order they are logged);
 :func:`build_terms` turns them into the :class:`RewardTerm` s the env sums.
 
-Task state. A term function reads the env and, for the task's own bookkeeping
-(contact state, progress trackers, timers), ``env.task``: the task object the term
-belongs to. A multi-phase task that composes its phases' terms calls each phase's
-functions with a :class:`TaskView` whose ``task`` is that phase's block.
+What a term reads. ``env`` is a :class:`~sparsetrav.core.env.term_env.TermEnv`, the
+typed view of the env at the step (shapes in its docstring); the task's own
+bookkeeping (contact state, progress trackers, timers) is ``env.task``, the task the
+term belongs to. A multi-phase task that composes its phases' terms calls each phase's
+functions with ``env.term_env(block)``: the same view with that phase's block as
+``task``.
 
 Config edits. ``--set task.rewards.<name>.weight=0`` drops a term (the manager skips
 terms at weight 0), ``task.rewards.<name>=W`` is short for ``.weight=W``,
@@ -96,17 +98,3 @@ def weight_aliases(terms: Mapping[str, RewardTermConfig],
     aliases.update({key: tuple(f"rewards.{name}.weight" for name in names)
                     for key, names in groups.items()})
     return aliases
-
-
-class TaskView:
-    """The env as one phase block's term functions see it: every attribute is the env's,
-    except ``task``, which is the block whose state the functions read."""
-
-    __slots__ = ("_env", "task")
-
-    def __init__(self, env: Any, task: Any) -> None:
-        self._env = env
-        self.task = task
-
-    def __getattr__(self, name: str) -> Any:
-        return getattr(self._env, name)

@@ -40,6 +40,7 @@ from sparsetrav.core.env.randomization import (
 )
 from sparsetrav.core.env.rewards import RewardManager, success_terms
 from sparsetrav.core.env.task import Task
+from sparsetrav.core.env.term_env import TermEnv
 from sparsetrav.core.plugins import Registry, get_registry
 from sparsetrav.core.sim import SimConfig, make_backend
 from sparsetrav.core.sim.actuated import ActuatedRobot
@@ -219,6 +220,11 @@ class SparsetravEnv(VecEnv):
         ext = self.backend.output("cfrc_ext")[:, :, 3:6] - self.backend.xfrc_applied[:, :, :3]
         return torch.linalg.norm(ext, dim=-1)
 
+    def term_env(self, task: Task | None = None) -> TermEnv:
+        """What reward terms read now (:class:`TermEnv`; ``task``: a phase block instead
+        of :attr:`task`)."""
+        return TermEnv.of(self, task)
+
     # -- VecEnv ---------------------------------------------------------------------
     def get_observations(self) -> TensorDict:
         return self._obs
@@ -267,7 +273,7 @@ class SparsetravEnv(VecEnv):
         # What the "success" term pays: the episode ends now, as a success.
         self.ended_in_success = success & done
         # A diverged state's terms measure the solver's blow-up, not the policy: dropped.
-        reward = self.rewards.compute(self, failed, void=diverged)
+        reward = self.rewards.compute(self.term_env(), failed, void=diverged)
         reward = torch.nan_to_num(reward, nan=0.0, posinf=0.0, neginf=0.0)
 
         logs = {}

@@ -35,7 +35,7 @@ from dataclasses import dataclass, field
 import torch
 
 from sparsetrav.core.env import RewardTerm
-from sparsetrav.core.env.reward_terms import TaskView, build_terms
+from sparsetrav.core.env.reward_terms import build_terms
 from sparsetrav.core.env.streak import extend_streak
 from sparsetrav.tasks.brachiation.base import LadderTask, LadderTaskConfig
 from sparsetrav.tasks.brachiation.brachiate import Brachiate, BrachiateConfig
@@ -138,10 +138,10 @@ class Traverse(LadderTask):
         return terms
 
     def _in_phase(self, fn, index: int, block: LadderTask):
-        """``fn`` called on ``block``'s view of the env, paid only by envs whose active phase
-        is ``index``."""
+        """``fn`` reading ``block`` as its task (``env.term_env(block)``), paid only by envs
+        whose active phase is ``index``."""
         def masked(env) -> torch.Tensor:
-            return fn(TaskView(env, block)) * (self.current == index)
+            return fn(env.term_env(block)) * (self.current == index)
         masked.__name__ = f"{getattr(fn, '__name__', 'term')}_in_{self.phases[index]}"
         return masked
 
