@@ -23,6 +23,7 @@ from dataclasses import dataclass
 import torch
 
 from sparsetrav.core.env.rewards import RewardTerm
+from sparsetrav.core.env.term_env import TermEnv
 
 CONTACT_THRESHOLD_N = 1.0
 
@@ -46,47 +47,47 @@ class BaseRewardConfig:
     other_budget_nm: float = 60.0  # [N·m] waist, head
 
 
-def undesired_contact(env) -> torch.Tensor:
+def undesired_contact(env: TermEnv) -> torch.Tensor:
     force = env.body_contact_force[:, env.ids.undesired_bodies]
     return (force > CONTACT_THRESHOLD_N).sum(dim=1).to(torch.float64)
 
 
-def contact_sliding(env) -> torch.Tensor:
+def contact_sliding(env: TermEnv) -> torch.Tensor:
     ids = env.ids.contact_bodies
     loaded = env.body_contact_force[:, ids] > CONTACT_THRESHOLD_N
     speed = torch.linalg.norm(env.body_lin_vel[:, ids], dim=-1)
     return (speed * loaded).sum(dim=1)
 
 
-def filter_clipping(env) -> torch.Tensor:
+def filter_clipping(env: TermEnv) -> torch.Tensor:
     return env.filter_result.penalty
 
 
-def joint_pos_limit(env) -> torch.Tensor:
+def joint_pos_limit(env: TermEnv) -> torch.Tensor:
     q, j = env.actuated.q, env.pipeline.joints
     return ((q - j.pos_upper).clamp(min=0) + (j.pos_lower - q).clamp(min=0)).sum(dim=1)
 
 
-def joint_vel_limit(env) -> torch.Tensor:
+def joint_vel_limit(env: TermEnv) -> torch.Tensor:
     limit = env.base_reward_cfg.velocity_limit_fraction * env.pipeline.joints.no_load_speed
     return (env.actuated.qd.abs() - limit).clamp(min=0).sum(dim=1)
 
 
-def joint_torque_limit(env) -> torch.Tensor:
+def joint_torque_limit(env: TermEnv) -> torch.Tensor:
     excess = env.pipeline.desired_torque.abs() - env.pipeline.joints.effort_limit
     return excess.clamp(min=0).sum(dim=1)
 
 
-def thermal(env) -> torch.Tensor:
+def thermal(env: TermEnv) -> torch.Tensor:
     level = env.pipeline.thermal[:, env.ids.arm_joints]
     return (level - env.base_reward_cfg.thermal_threshold).clamp(min=0).sum(dim=1)
 
 
-def battery(env) -> torch.Tensor:
+def battery(env: TermEnv) -> torch.Tensor:
     return (env.base_reward_cfg.battery_threshold_v - env.pipeline.voltage).clamp(min=0)
 
 
-def limb_torque_budget(env) -> torch.Tensor:
+def limb_torque_budget(env: TermEnv) -> torch.Tensor:
     tau = env.pipeline.abs_torque
     total = torch.zeros(env.num_envs, dtype=tau.dtype)
     for joints, budget in env.ids.limb_budgets:

@@ -23,7 +23,9 @@ from dataclasses import dataclass
 
 import torch
 
-RewardFn = Callable[[object], torch.Tensor]
+from sparsetrav.core.env.term_env import TermEnv
+
+RewardFn = Callable[[TermEnv], torch.Tensor]
 
 
 @dataclass(frozen=True)
@@ -105,7 +107,7 @@ class RewardManager:
         return logs
 
 
-def ended_in_success(env) -> torch.Tensor:
+def ended_in_success(env: TermEnv) -> torch.Tensor:
     """(N,) 1.0 on the step an episode ends as a success (``env.ended_in_success``)."""
     return env.ended_in_success.to(torch.float64)
 

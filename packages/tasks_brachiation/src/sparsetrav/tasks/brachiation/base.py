@@ -19,6 +19,7 @@ from sparsetrav.core.env import Task, TaskConfig
 from sparsetrav.core.env.proprio import quat_rotate_inverse
 from sparsetrav.core.env.randomization import perturb_initial_state
 from sparsetrav.core.env.reward_terms import RewardTermConfig
+from sparsetrav.core.env.term_env import TermEnv
 from sparsetrav.core.sim.mirror import AXIAL, POLAR, ColumnMirror
 from sparsetrav.tasks.brachiation.commands import GoalCommand
 from sparsetrav.tasks.brachiation.geometry import (
@@ -44,7 +45,7 @@ COMMAND_MIRROR = ColumnMirror(negate=(1,), width=3)
 AUX_MIRROR = ColumnMirror.join(ColumnMirror.vectors(POLAR), ColumnMirror.vectors(AXIAL))
 
 
-def progress_event(env, column: int) -> torch.Tensor:
+def progress_event(env: TermEnv, column: int) -> torch.Tensor:
     """(N,) closest-approach progress events of ``env.task.progress`` column ``column``."""
     return env.task.progress.events[:, column]
 
@@ -56,7 +57,7 @@ def progress_term(column: int, weight: float) -> RewardTermConfig:
                             params={"column": column})
 
 
-def fell_event(env) -> torch.Tensor:
+def fell_event(env: TermEnv) -> torch.Tensor:
     """(N,) 1.0 on the step the robot falls (``env.task.fell``; a per-event term)."""
     return env.task.fell(env).double()
 

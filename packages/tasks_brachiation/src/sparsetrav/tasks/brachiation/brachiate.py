@@ -77,6 +77,7 @@ from typing import ClassVar
 import torch
 
 from sparsetrav.core.env.reward_terms import RewardTermConfig, weight_aliases
+from sparsetrav.core.env.term_env import TermEnv
 from sparsetrav.tasks.brachiation.base import LadderTask, LadderTaskConfig, progress_term
 from sparsetrav.tasks.brachiation.geometry import closest_on_bars
 from sparsetrav.tasks.brachiation.progress import ClosestApproach
@@ -92,16 +93,16 @@ PROGRESS_TERMS = ("progress_base", "progress_hand_l", "progress_hand_r",
 
 
 # -- reward terms: fn(env) -> (N,); the task's state is env.task (a Brachiate) ----------
-def goal_tracking(env) -> torch.Tensor:
+def goal_tracking(env: TermEnv) -> torch.Tensor:
     d = env.task.goal.distance_xy(env.base_pos)
     return 1.0 / (1.0 + d**2 / env.task.config.goal_tracking_scale)
 
 
-def stagnation(env) -> torch.Tensor:
+def stagnation(env: TermEnv) -> torch.Tensor:
     return env.task.stagnated.double()
 
 
-def dropped_event(env) -> torch.Tensor:
+def dropped_event(env: TermEnv) -> torch.Tensor:
     """(N,) 1.0 on the step the robot drops off (``env.task.dropped``)."""
     return env.task.dropped(env).double()
 

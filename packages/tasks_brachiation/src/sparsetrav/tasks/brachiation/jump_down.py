@@ -79,37 +79,38 @@ from sparsetrav.core.env import BalanceAssistConfig
 from sparsetrav.core.env.proprio import quat_rotate
 from sparsetrav.core.env.reward_terms import RewardTermConfig, weight_aliases
 from sparsetrav.core.env.streak import extend_streak
+from sparsetrav.core.env.term_env import TermEnv
 from sparsetrav.tasks.brachiation.base import LadderTask, LadderTaskConfig, fell_event
 from sparsetrav.tasks.brachiation.geometry import CONTACT_THRESHOLD_N, uprightness, yaw
 
 
 # -- reward terms: fn(env) -> (N,); the task's state is env.task (a JumpDown) -----------
-def landing_contact(env) -> torch.Tensor:
+def landing_contact(env: TermEnv) -> torch.Tensor:
     task = env.task
     low = task.foot_z(env) < (task.bar_z - task.config.landing_below_bar)[:, None]
     return (task.contacts.foot_contact & low).sum(dim=1).double() * task.landing_paid()
 
 
-def root_height(env) -> torch.Tensor:
+def root_height(env: TermEnv) -> torch.Tensor:
     task = env.task
     err = (env.base_pos[:, 2] - task.stand_height) / task.config.root_height_sigma
     return torch.exp(-err**2) * task.landing_paid()
 
 
-def descent_braking(env) -> torch.Tensor:
+def descent_braking(env: TermEnv) -> torch.Tensor:
     task = env.task
     speed = torch.linalg.norm(env.body_lin_vel[:, env.ids.foot_bodies], dim=-1)
     return (speed * (task.foot_z(env) < task.config.near_ground)).sum(dim=1)
 
 
-def release_clearance(env) -> torch.Tensor:
+def release_clearance(env: TermEnv) -> torch.Tensor:
     task = env.task
     gap = task.contacts.hand_bar_dist - task.config.grasp_radius
     free = (gap / task.config.release_clearance_m).clamp(0.0, 1.0).mean(dim=1)
     return free * (task.goal.trigger & ~task.released)
 
 
-def release_turn(env) -> torch.Tensor:
+def release_turn(env: TermEnv) -> torch.Tensor:
     task = env.task
     c = task.contacts
     hooks = env.ids.hand_bodies
@@ -124,22 +125,22 @@ def release_turn(env) -> torch.Tensor:
     return turned * (task.goal.trigger & ~task.released)
 
 
-def bar_contact_after_release(env) -> torch.Tensor:
+def bar_contact_after_release(env: TermEnv) -> torch.Tensor:
     task = env.task
     return (task.contacts.hand_contact.sum(dim=1) * task.released).double()
 
 
-def heading(env) -> torch.Tensor:
+def heading(env: TermEnv) -> torch.Tensor:
     return 1.0 - torch.cos(yaw(env.base_quat))
 
 
-def stable_landing(env) -> torch.Tensor:
+def stable_landing(env: TermEnv) -> torch.Tensor:
     task = env.task
     at_end = (env.episode_length_buf >= env.max_episode_length) & ~env.terminated
     return (at_end & task.landed_upright(env)).double()
 
 
-def out_of_bounds(env) -> torch.Tensor:
+def out_of_bounds(env: TermEnv) -> torch.Tensor:
     return env.task.left_bounds.double()
 
 def jump_down_rewards() -> dict[str, RewardTermConfig]:

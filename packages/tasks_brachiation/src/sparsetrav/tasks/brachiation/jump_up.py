@@ -84,6 +84,7 @@ from sparsetrav.core.env.randomization import perturb_initial_state
 from sparsetrav.core.env.reward_terms import RewardTermConfig, weight_aliases
 from sparsetrav.core.env.standing_start import StandingStartProbe, settle_standing_start
 from sparsetrav.core.env.streak import extend_streak
+from sparsetrav.core.env.term_env import TermEnv
 from sparsetrav.tasks.brachiation.base import (
     LadderTask,
     LadderTaskConfig,
@@ -101,30 +102,30 @@ PROGRESS_TERMS = ("progress_hand_l", "progress_hand_r", "progress_torso")
 
 
 # -- reward terms: fn(env) -> (N,); the task's state is env.task (a JumpUp) -------------
-def hand_tracking(env) -> torch.Tensor:
+def hand_tracking(env: TermEnv) -> torch.Tensor:
     task = env.task
     d = task.contacts.hand_bar_dist / task.config.tracking_sigma
     return torch.exp(-d**2).mean(dim=1)
 
 
-def torso_tracking(env) -> torch.Tensor:
+def torso_tracking(env: TermEnv) -> torch.Tensor:
     task = env.task
     return torch.exp(-(task.torso_distance(env) / task.config.tracking_sigma) ** 2)
 
 
-def contact_at_bar(env) -> torch.Tensor:
+def contact_at_bar(env: TermEnv) -> torch.Tensor:
     return env.task.contacts.hand_at_bar.sum(dim=1).double()
 
 
-def grasp_load(env) -> torch.Tensor:
+def grasp_load(env: TermEnv) -> torch.Tensor:
     return env.task.contacts.hand_load.sum(dim=1) / env.task.weight
 
 
-def hold_bonus(env) -> torch.Tensor:
+def hold_bonus(env: TermEnv) -> torch.Tensor:
     return env.task.held_for(env.task.grasp_steps, env).double()
 
 
-def hang_bonus(env) -> torch.Tensor:
+def hang_bonus(env: TermEnv) -> torch.Tensor:
     return env.task.held_for(env.task.stable_hang_steps, env).double()
 
 

@@ -85,6 +85,7 @@ from sparsetrav.core.env.randomization import perturb_initial_state
 from sparsetrav.core.env.reward_terms import RewardTermConfig
 from sparsetrav.core.env.standing_start import StandingStartProbe, settle_standing_start
 from sparsetrav.core.env.task import Task, TaskConfig
+from sparsetrav.core.env.term_env import TermEnv
 from sparsetrav.core.env.terrain_pool import TerrainPool
 from sparsetrav.core.sim.mirror import ColumnMirror
 from sparsetrav.tasks.ducking.height_map import HeightMap, HeightMapConfig, base_yaw
@@ -208,32 +209,32 @@ def tilt_angle(quat: torch.Tensor) -> torch.Tensor:
 # -- reward terms (fn(env) -> (N,)) -------------------------------------------------------
 
 
-def goal_tracking(env, sigma: float) -> torch.Tensor:
+def goal_tracking(env: TermEnv, sigma: float) -> torch.Tensor:
     """1 / (1 + d² / σ), σ = ``sigma`` [m²]."""
     d = env.task.goal_distance(env)
     return 1.0 / (1.0 + d * d / sigma)
 
 
-def progress(env) -> torch.Tensor:
+def progress(env: TermEnv) -> torch.Tensor:
     return env.task.progress_steps
 
 
-def heading(env) -> torch.Tensor:
+def heading(env: TermEnv) -> torch.Tensor:
     task = env.task
     far = task.goal_distance(env) > task.config.goal_radius
     return task.heading_error(env).abs() * far
 
 
-def stand_still(env) -> torch.Tensor:
+def stand_still(env: TermEnv) -> torch.Tensor:
     near = env.task.goal_distance(env) <= env.task.config.goal_radius
     return torch.linalg.norm(env.backend.qvel[:, :2], dim=1) * near
 
 
-def overhead_contact(env) -> torch.Tensor:
+def overhead_contact(env: TermEnv) -> torch.Tensor:
     return env.task.overhead_contacts(env).sum(dim=1).to(torch.float64)
 
 
-def fall(env) -> torch.Tensor:
+def fall(env: TermEnv) -> torch.Tensor:
     return env.task.fell.to(torch.float64)
 
 
