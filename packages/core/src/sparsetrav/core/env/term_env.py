@@ -34,7 +34,6 @@ class TermEnv:
     table, ``desired_torque`` / ``abs_torque`` (N, J) [N·m], ``thermal`` (N, J),
     ``voltage`` (N,) [V]). actuated: the actuated joints (``q``, ``qd`` (N, J)).
     filter_result: this step's target filter output (``penalty`` (N,)).
-    base_reward_cfg: the env's base reward block config.
     """
 
     task: Any
@@ -53,7 +52,6 @@ class TermEnv:
     pipeline: Any
     actuated: Any
     filter_result: Any
-    base_reward_cfg: Any
 
     @classmethod
     def of(cls, env: Any, task: Any = None) -> TermEnv:

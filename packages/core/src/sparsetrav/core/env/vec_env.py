@@ -16,6 +16,7 @@ from __future__ import annotations
 import dataclasses
 import functools
 import types
+from typing import ClassVar
 
 import numpy as np
 import torch
@@ -27,7 +28,7 @@ from sparsetrav.core.actuation.torque_limit import check_model_names
 from sparsetrav.core.config import apply_overrides
 from sparsetrav.core.env.action_scale import action_scales
 from sparsetrav.core.env.balance_assist import BalanceAssist
-from sparsetrav.core.env.base_rewards import BaseRewardConfig, base_reward_terms
+from sparsetrav.core.env.base_rewards import BASE_REWARD_ALIASES, base_reward_block
 from sparsetrav.core.env.curriculum import CurriculumConfig, LevelCurriculum
 from sparsetrav.core.env.history import FrameHistory
 from sparsetrav.core.env.mirror import EnvMirror
@@ -38,6 +39,7 @@ from sparsetrav.core.env.randomization import (
     apply_reset_actuation,
     apply_startup,
 )
+from sparsetrav.core.env.reward_terms import RewardTermConfig, build_terms
 from sparsetrav.core.env.rewards import RewardManager, success_terms
 from sparsetrav.core.env.task import Task
 from sparsetrav.core.env.term_env import TermEnv
@@ -58,7 +60,8 @@ class EnvConfig:
     randomization: DomainRandomizationConfig = dataclasses.field(
         default_factory=DomainRandomizationConfig)
     curriculum: CurriculumConfig = dataclasses.field(default_factory=CurriculumConfig)
-    rewards: BaseRewardConfig = dataclasses.field(default_factory=BaseRewardConfig)
+    # The base reward block, name -> term (core.env.base_rewards), in the order logged.
+    rewards: dict[str, RewardTermConfig] = dataclasses.field(default_factory=base_reward_block)
     model_extension: str = ""  # a sysid fitted.yaml applied to actuation and model ("" = none)
     # Emit the critic-only group "critic_state" (time left, progress at stake, the task's
     # episode state); the actor and the student never read it.
@@ -67,6 +70,8 @@ class EnvConfig:
     # "<model>.<field>=<value>" on their params (sparsetrav.core.actuation.torque_limit).
     actuator_models: tuple[str, ...] = ()
     actuator_model_overrides: tuple[str, ...] = ()
+
+    override_aliases: ClassVar[dict[str, tuple[str, ...]]] = BASE_REWARD_ALIASES
 
     def __post_init__(self) -> None:
         if self.num_envs < 1:
@@ -135,11 +140,10 @@ class SparsetravEnv(VecEnv):
         if task.config.lidar:
             self.sensors["lidar"] = self._build_sensor(task.config.lidar_sensor,
                                                        task.config.lidar_overrides)
-        self.base_reward_cfg = cfg.rewards
         task.setup(self)
         # These three default to device="cpu" (not the scope's device): pass ours.
         self.ended_in_success = torch.zeros(self.num_envs, dtype=torch.bool)
-        self.rewards = RewardManager(base_reward_terms(cfg.rewards) + task.reward_terms()
+        self.rewards = RewardManager(build_terms(cfg.rewards) + task.reward_terms()
                                      + success_terms(task.config), self.num_envs, self.dt,
                                      device=self.device)
         self.curriculum = LevelCurriculum(cfg.curriculum, self.num_envs, device=self.device)
@@ -180,12 +184,8 @@ class SparsetravEnv(VecEnv):
         robot_bodies = [b for b in range(layout.nbody) if layout.body_rootid[b] == base]
         hands = [layout.body(b) for b in robot.hand_bodies]
         feet = [layout.body(b) for b in robot.foot_bodies]
-        limb_budgets = []
-        cfg = self.env_cfg.rewards
-        for limb, joints in robot.limbs.items():
-            budget = (cfg.leg_budget_nm if "leg" in limb else cfg.arm_budget_nm if "arm" in limb
-                      else cfg.other_budget_nm)
-            limb_budgets.append((torch.tensor([names.index(j) for j in joints]), budget))
+        limb_joints = [(limb, torch.tensor([names.index(j) for j in joints]))
+                       for limb, joints in robot.limbs.items()]
         self.ids = types.SimpleNamespace(
             base=base,
             torso=layout.body(robot.torso_body) if robot.torso_body else base,
@@ -196,7 +196,7 @@ class SparsetravEnv(VecEnv):
             undesired_bodies=torch.tensor([b for b in robot_bodies
                                            if b not in hands + feet and b != 0]),
             arm_joints=torch.tensor([names.index(j) for j in robot.arm_joints]),
-            limb_budgets=limb_budgets,
+            limb_joints=limb_joints,
         )
 
     @functools.cached_property
