@@ -277,9 +277,13 @@ class LadderTask(Task):
         return super().mirror_observation(env, group, x)
 
     # -- helpers for start states -----------------------------------------------------
-    def write_hanging_start(self, env, env_ids: torch.Tensor) -> None:
-        """Copy each env's variant's settled hang, with the velocity part of the DR."""
-        qpos = self.hang.qpos[self.ladder.variant[env_ids]].clone()
+    def write_hanging_start(self, env, env_ids: torch.Tensor,
+                            qpos: torch.Tensor | None = None) -> None:
+        """Copy each env's variant's settled hang (or the settled starts ``qpos``
+        (len(env_ids), nq)), with the velocity part of the DR."""
+        if qpos is None:
+            qpos = self.hang.qpos[self.ladder.variant[env_ids]]
+        qpos = qpos.clone()
         qvel = torch.zeros(len(env_ids), env.backend.layout.nv, dtype=torch.float64)
         if env.env_cfg.randomization.enabled:
             # Base and joint *position* offsets would unseat the hooks: velocities only.

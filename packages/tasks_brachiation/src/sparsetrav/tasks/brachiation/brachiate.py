@@ -3,11 +3,14 @@
 Start
     Hanging from bar 0 by both hooks: the variant's settled hanging start
     (:mod:`~sparsetrav.tasks.brachiation.hang_start`), base and joint velocities
-    randomized (positions would unseat the hooks).
+    randomized (positions would unseat the hooks). ``start_modes`` adds starts
+    hanging from a bar along the ladder
+    (:mod:`~sparsetrav.tasks.brachiation.start_modes`); the default is bar 0 only.
 Command
     A planar goal: the centre (x, y) of a bar drawn uniformly from bars
     ``1 .. 1 + round(ℓ·(n − 3))`` at each reset (ℓ = the env's curriculum
-    level, n bars; so ``1 .. n-2`` from level 1); the trigger stays 0.
+    level, n bars; so ``1 .. n-2`` from level 1); the trigger stays 0. From a
+    start bar k the same rule counts from k (``start_modes.draw_goal_bars``).
 Curriculum
     Bar spacing up and bar width down (:data:`BRACHIATION_LADDER`); success =
     the base came within ``goal_radius`` of the goal while hanging (both hooks
@@ -81,6 +84,16 @@ from sparsetrav.core.env.term_env import TermEnv
 from sparsetrav.tasks.brachiation.base import LadderTask, LadderTaskConfig, progress_term
 from sparsetrav.tasks.brachiation.geometry import closest_on_bars
 from sparsetrav.tasks.brachiation.progress import ClosestApproach
+from sparsetrav.tasks.brachiation.start_modes import (
+    DEFAULT_START_MODES,
+    START_MODES,
+    check_start_modes,
+    draw_goal_bars,
+    draw_modes,
+    draw_start_bars,
+    mode_probabilities,
+    settle_bar_starts,
+)
 from sparsetrav.tasks.brachiation.terrain.ladder import BRACHIATION_LADDER, LadderConfig
 
 HAND_PROGRESS = ("each", "trailing")
@@ -145,6 +158,10 @@ class BrachiateConfig(LadderTaskConfig):
     bar; "trailing": one term, progress_hand_trailing, pays the approach of the hook
     farther from it (module docstring, "Free lunch")."""
     """Episode ends if no progress step is gained for this long away from the goal [s]."""
+    start_modes: dict[str, float] = field(default_factory=lambda: dict(DEFAULT_START_MODES))
+    """Relative weight of each start mode (:mod:`~sparsetrav.tasks.brachiation.start_modes`):
+    "bar0" hangs from the first bar, "mid_ladder" from a bar drawn along the ladder;
+    normalized per reset draw (``start_modes.mid_ladder=1`` with ``bar0=1``: half each)."""
     rewards: dict[str, RewardTermConfig] = field(default_factory=brachiate_rewards)
     """The reward block (module docstring); ``hand_progress`` picks the hand progress terms
     paid (:data:`HAND_TERMS`); ``rewards.<name>.weight=0`` drops a term."""
@@ -154,6 +171,7 @@ class BrachiateConfig(LadderTaskConfig):
         if self.hand_progress not in HAND_PROGRESS:
             raise ValueError(f"BrachiateConfig.hand_progress={self.hand_progress!r}: choose one "
                              f"of {HAND_PROGRESS}")
+        check_start_modes(self.start_modes, "BrachiateConfig")
         for f in ("goal_radius", "goal_tracking_scale", "stagnation_s"):
             if not getattr(self, f) > 0:
                 raise ValueError(f"BrachiateConfig.{f}={getattr(self, f)!r}: must be > 0")
@@ -168,19 +186,40 @@ class Brachiate(LadderTask):
         self.progress = ClosestApproach(env.num_envs, 3, self.config.progress_step_m)
         self.stagnated = torch.zeros(env.num_envs, dtype=torch.bool)
         self.reached = torch.zeros(env.num_envs, dtype=torch.bool)
+        #: each env's start mode (index into START_MODES) and start bar
+        self.start_mode = torch.zeros(env.num_envs, dtype=torch.long)
+        self.start_bar = torch.zeros(env.num_envs, dtype=torch.long)
+        self.mode_probs = mode_probabilities(self.config.start_modes)
+        # Only a config with some weight off bar 0 draws modes: the default stays bit for
+        # bit the bar-0 start (same random draws).
+        self.draws_modes = bool(self.mode_probs[0] < 1.0)
+        self.bar_starts = None
+        if self.mode_probs[START_MODES.index("mid_ladder")] > 0:
+            self.bar_starts = settle_bar_starts(env, self.ladder, self.hang, self.ref,
+                                                self.nominal, self.config.nominal)
 
     # -- episodes -----------------------------------------------------------------
     def reset(self, env, env_ids: torch.Tensor) -> None:
         self.assign_variants(env, env_ids)
-        self.write_hanging_start(env, env_ids)
         variants = self.ladder.variant[env_ids]
-        # A goal bar in 1 .. last (the ladders have >= 3 bars in this task).
-        n_bars = self.ladder.num_bars[variants].clamp(min=3)
-        last = n_bars - 2
-        if self.config.goal_curriculum:
-            last = 1 + torch.round(env.curriculum.levels[env_ids] * (n_bars - 3)).long()
+        start = torch.zeros(len(env_ids), dtype=torch.long)
+        if self.draws_modes:
+            mode = draw_modes(self.mode_probs, len(env_ids), env.gen)
+            mid = mode == START_MODES.index("mid_ladder")
+            if mid.any():
+                start[mid] = draw_start_bars(self.bar_starts.ok[variants[mid]], env.gen)
+            self.start_mode[env_ids] = mode
+            qpos = self.hang.qpos[variants]
+            if self.bar_starts is not None:
+                qpos = torch.where(mid[:, None], self.bar_starts.qpos[variants, start], qpos)
+            self.write_hanging_start(env, env_ids, qpos)
+        else:
+            self.write_hanging_start(env, env_ids)
+        self.start_bar[env_ids] = start
+        # A goal bar ahead of the start bar, up to n-2 (the ladders have >= 3 bars here).
+        levels = env.curriculum.levels[env_ids] if self.config.goal_curriculum else None
         u = torch.rand(len(env_ids), generator=env.gen, dtype=torch.float64)
-        goal_bar = 1 + (u * last).long().clamp(max=last - 1)
+        goal_bar = draw_goal_bars(start, self.ladder.num_bars[variants], levels, u)
         self.goal.reset(env_ids, self.ladder.centres[variants, goal_bar, :2], bar=goal_bar)
         self.observe(env)
         self.begin(env, env_ids)

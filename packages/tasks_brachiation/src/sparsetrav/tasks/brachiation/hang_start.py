@@ -135,6 +135,66 @@ class HangStarts:
     ok: torch.Tensor
 
 
+def place_hang(env, ladder, rows: torch.Tensor, variants: torch.Tensor, bar: torch.Tensor,
+               ref: HangReference, joints: torch.Tensor) -> torch.Tensor:
+    """(n, nq) placement (module docstring, step 2) of env rows ``rows`` (their ladder
+    variants ``variants`` (n,) already assigned) hanging from bar ``bar`` (n,): the joint
+    pose ``joints`` ((J,) or (n, J); the bar-0 starts use the nominal pose) with the two
+    seats' midpoint on the bar's axis, the centre of mass below it, lifted 1 mm. Leaves
+    the rows in that state, actuation reset."""
+    n, layout = len(rows), env.backend.layout
+    q_index = torch.as_tensor(layout.qpos_index(env.pipeline.joints.names))
+    base, hooks = env.ids.base, env.ids.hand_bodies
+    qpos = torch.zeros(n, layout.nq, dtype=torch.float64)
+    qpos[:, 3] = 1.0
+    qpos[:, q_index] = joints
+    zero_vel = torch.zeros(n, layout.nv, dtype=torch.float64)
+    env.backend.set_state(rows, qpos, zero_vel)
+    # Seats on the bar axis ...
+    radius = ladder.radii[variants, bar]
+    seat = ref.seat_local[None].repeat(n, 1, 1)
+    seat[..., 2] += (radius - REFERENCE_BAR_RADIUS)[:, None]
+    seats = points_in_body(env, hooks, seat)[rows].mean(dim=1)
+    pivot = ladder.centres[variants, bar]
+    qpos[:, :3] += pivot - seats
+    env.backend.set_state(rows, qpos, zero_vel)
+    # ... then turned about the bar axis until the centre of mass is below it.
+    com = env.backend.output("subtree_com")[rows, base]
+    angle = torch.atan2(com[:, 0] - pivot[:, 0], pivot[:, 2] - com[:, 2])
+    c, s = torch.cos(angle), torch.sin(angle)
+    rel = qpos[:, :3] - pivot
+    qpos[:, 0] = pivot[:, 0] + c * rel[:, 0] + s * rel[:, 2]
+    qpos[:, 2] = pivot[:, 2] - s * rel[:, 0] + c * rel[:, 2] + 0.001
+    qpos[:, 3:7] = quat_mul(_turn_about_y(angle), qpos[:, 3:7])
+    env.actuated.reset(rows)
+    env.backend.set_state(rows, qpos, zero_vel)
+    return qpos
+
+
+def settle_rows(env, targets: torch.Tensor, cfg: NominalPoseConfig) -> tuple[torch.Tensor,
+                                                                            torch.Tensor]:
+    """Settle every env row from its current state (module docstring, step 3), holding the
+    joint targets ``targets`` (N, J) with drag on the base. Returns the settled qpos (N, nq)
+    (the rows are left there, velocities zeroed) and (N,) whether both hooks are loaded and
+    the feet free."""
+    rows = torch.arange(env.num_envs)
+    base = env.ids.base
+    mass = float(env.model.body_subtreemass[base])
+    sensors = ContactSensors(env)
+    for _ in range(max(1, round(cfg.settle_s / env.dt))):
+        vel = env.backend.qvel[:, :6]
+        env.backend.xfrc_applied[:, base, :3] = -cfg.drag_per_s * mass * vel[:, :3]
+        env.backend.xfrc_applied[:, base, 3:] = -cfg.drag_per_s * mass * 0.1 * vel[:, 3:]
+        env.actuated.control_step(targets)
+    env.backend.xfrc_applied[:] = 0.0
+    settled = env.backend.qpos.clone()
+    env.backend.set_state(rows, settled,
+                          torch.zeros(env.num_envs, env.backend.layout.nv, dtype=torch.float64))
+    hands_loaded = (sensors.hands(env)[..., 2] < -CONTACT_THRESHOLD_N).all(dim=1)
+    feet_free = (torch.linalg.norm(sensors.feet(env), dim=-1) < CONTACT_THRESHOLD_N).all(1)
+    return settled, hands_loaded & feet_free
+
+
 def settle_hang_starts(env, ladder, bar: torch.Tensor, ref: HangReference,
                        nominal: torch.Tensor, cfg: NominalPoseConfig) -> HangStarts:
     """Hanging start state of each ladder variant from bar ``bar[k]`` (K,) (module docstring).
@@ -143,54 +203,16 @@ def settle_hang_starts(env, ladder, bar: torch.Tensor, ref: HangReference,
     them in whatever state the last chunk settled to.
     """
     n, k_count = env.num_envs, ladder.num_variants
-    layout = env.backend.layout
-    q_index = torch.as_tensor(layout.qpos_index(env.pipeline.joints.names))
-    base, hooks = env.ids.base, env.ids.hand_bodies
-    mass = float(env.model.body_subtreemass[base])
-    sensors = ContactSensors(env)
     rows = torch.arange(n)
-    out = torch.zeros(k_count, layout.nq, dtype=torch.float64)
+    out = torch.zeros(k_count, env.backend.layout.nq, dtype=torch.float64)
     ok = torch.zeros(k_count, dtype=torch.bool)
     for start in range(0, k_count, n):
         chunk = torch.arange(start, min(k_count, start + n))
         variants = chunk[rows % len(chunk)]  # spare rows repeat variants of the chunk
         ladder.assign(env, rows, variants)
-        qpos = torch.zeros(n, layout.nq, dtype=torch.float64)
-        qpos[:, 3] = 1.0
-        qpos[:, q_index] = nominal
-        zero_vel = torch.zeros(n, layout.nv, dtype=torch.float64)
-        env.backend.set_state(rows, qpos, zero_vel)
-        # 2. Seats on the bar axis ...
-        radius = ladder.radii[variants, bar[variants]]
-        seat = ref.seat_local[None].repeat(n, 1, 1)
-        seat[..., 2] += (radius - REFERENCE_BAR_RADIUS)[:, None]
-        seats = points_in_body(env, hooks, seat).mean(dim=1)
-        pivot = ladder.centres[variants, bar[variants]]
-        qpos[:, :3] += pivot - seats
-        env.backend.set_state(rows, qpos, zero_vel)
-        # ... then turned about the bar axis until the centre of mass is below it.
-        com = env.backend.output("subtree_com")[:, base]
-        angle = torch.atan2(com[:, 0] - pivot[:, 0], pivot[:, 2] - com[:, 2])
-        c, s = torch.cos(angle), torch.sin(angle)
-        rel = qpos[:, :3] - pivot
-        qpos[:, 0] = pivot[:, 0] + c * rel[:, 0] + s * rel[:, 2]
-        qpos[:, 2] = pivot[:, 2] - s * rel[:, 0] + c * rel[:, 2] + 0.001
-        qpos[:, 3:7] = quat_mul(_turn_about_y(angle), qpos[:, 3:7])
-        env.actuated.reset(rows)
-        env.backend.set_state(rows, qpos, zero_vel)
-        # 3. Settle under the env's own actuation, with drag on the base.
-        targets = nominal.expand(n, -1).clone()
-        for _ in range(max(1, round(cfg.settle_s / env.dt))):
-            vel = env.backend.qvel[:, :6]
-            env.backend.xfrc_applied[:, base, :3] = -cfg.drag_per_s * mass * vel[:, :3]
-            env.backend.xfrc_applied[:, base, 3:] = -cfg.drag_per_s * mass * 0.1 * vel[:, 3:]
-            env.actuated.control_step(targets)
-        env.backend.xfrc_applied[:] = 0.0
-        settled = env.backend.qpos.clone()
-        env.backend.set_state(rows, settled, zero_vel)
-        hands_loaded = (sensors.hands(env)[..., 2] < -CONTACT_THRESHOLD_N).all(dim=1)
-        feet_free = (torch.linalg.norm(sensors.feet(env), dim=-1) < CONTACT_THRESHOLD_N).all(1)
+        place_hang(env, ladder, rows, variants, bar[variants], ref, nominal)
+        settled, good = settle_rows(env, nominal.expand(n, -1).clone(), cfg)
         first = rows[:len(chunk)]
         out[chunk] = settled[first]
-        ok[chunk] = (hands_loaded & feet_free)[first]
+        ok[chunk] = good[first]
     return HangStarts(qpos=out, bar=bar.clone(), ok=ok)
