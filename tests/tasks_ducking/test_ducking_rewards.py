@@ -9,6 +9,7 @@ import torch
 
 from sparsetrav.core.config import apply_overrides
 from sparsetrav.tasks.ducking import ducking as d
+from sparsetrav.tasks.ducking.terminations import tilt_angle
 
 F64 = torch.float64
 
@@ -134,15 +135,15 @@ def test_overhead_contact_counts_the_head_under_a_low_bar(fixed_bar_env):
 def test_fall_terminations_and_penalty(fixed_bar_env):
     env, task = fixed_bar_env, fixed_bar_env.task
     qpos, qvel = _standing(env)
-    qpos[1, 2] = 0.25  # below min_base_height = 0.3 m
-    tilt = 1.2  # > max_tilt = 1.0 rad, about the x axis
+    qpos[1, 2] = 0.25  # below base_too_low's min_height = 0.3 m
+    tilt = 1.2  # > torso_tilt's max_tilt = 1.0 rad, about the x axis
     qpos[2, 3:7] = torch.tensor([math.cos(tilt / 2), math.sin(tilt / 2), 0.0, 0.0], dtype=F64)
     qpos[3, 3:7] = torch.tensor([math.cos(0.45), 0.0, math.sin(0.45), 0.0], dtype=F64)  # 0.9
     env.backend.set_state(None, qpos, qvel)
     fails = task.failures(env)
     assert fails["base_too_low"].tolist() == [False, True, False, False]
     assert fails["torso_tilt"].tolist() == [False, False, True, False]
-    assert torch.allclose(d.tilt_angle(env.backend.xquat[:, env.ids.torso])[2:],
+    assert torch.allclose(tilt_angle(env.backend.xquat[:, env.ids.torso])[2:],
                           torch.tensor([1.2, 0.9], dtype=F64), atol=1e-6)
     _compute(env)
     assert _term(env, "fall").tolist() == [0.0, -200.0, -200.0, 0.0]

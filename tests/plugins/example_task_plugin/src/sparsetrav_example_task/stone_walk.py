@@ -5,8 +5,8 @@ Episode: the robot starts standing (its ``standing`` keyframe) at the origin fac
 metres ahead (world +x). Command (N, 2): the goal in the base yaw frame [m].
 Privileged (N, 3): the same goal and the base height [m]. One reward term,
 ``goal_tracking`` = 1 / (1 + d²) per second (d: planar distance to the goal [m]);
-one failure, ``base_too_low``. Success: the base came within ``goal_radius`` of the
-goal (``reached``, latched over the episode).
+one termination, ``base_too_low`` (base z below its ``min_height``). Success: the base
+came within ``goal_radius`` of the goal (``reached``, latched over the episode).
 """
 
 from __future__ import annotations
@@ -17,6 +17,8 @@ import torch
 
 from sparsetrav.core.env.reward_terms import RewardTermConfig
 from sparsetrav.core.env.task import Task, TaskConfig
+from sparsetrav.core.env.term_env import TermEnv
+from sparsetrav.core.env.terminations import TerminationTermConfig
 from sparsetrav.core.env.terrain_pool import TerrainPool
 from sparsetrav_example_task.plugin import SteppingStones, SteppingStonesConfig
 
@@ -30,10 +32,12 @@ class StoneWalkConfig(TaskConfig):
     terrain: SteppingStonesConfig = field(default_factory=lambda: SteppingStonesConfig(count=4))
     goal_ahead: float = 1.0  # goal x ahead of the start
     goal_radius: float = 0.3  # planar base distance that counts as reached
-    min_base_height: float = 0.3  # base z below this is a fall
     # The reward block as data (core.env.reward_terms): name -> function, weight, flags.
     rewards: dict[str, RewardTermConfig] = field(default_factory=lambda: {
         "goal_tracking": RewardTermConfig(goal_tracking, 1.0)})
+    # The terminations as data (core.env.terminations): name -> function, params.
+    terminations: dict[str, TerminationTermConfig] = field(default_factory=lambda: {
+        "base_too_low": TerminationTermConfig(base_too_low, params={"min_height": 0.3})})
 
 
 def _yaw(quat: torch.Tensor) -> torch.Tensor:
@@ -41,9 +45,13 @@ def _yaw(quat: torch.Tensor) -> torch.Tensor:
     return torch.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
 
 
-def goal_tracking(env) -> torch.Tensor:
+def goal_tracking(env: TermEnv) -> torch.Tensor:
     d = env.task.goal_distance(env)
     return 1.0 / (1.0 + d * d)
+
+
+def base_too_low(env: TermEnv, min_height: float) -> torch.Tensor:
+    return env.base_pos[:, 2] < min_height
 
 
 class StoneWalk(Task):
@@ -92,9 +100,6 @@ class StoneWalk(Task):
 
     def privileged(self, env) -> torch.Tensor:
         return torch.cat([self.command(env), env.base_pos[:, 2:3]], dim=1)
-
-    def failures(self, env) -> dict[str, torch.Tensor]:
-        return {"base_too_low": env.base_pos[:, 2] < self.config.min_base_height}
 
     def success(self, env) -> torch.Tensor:
         return self.reached.clone()

@@ -2,7 +2,7 @@
 
 A task is one readable file (dm_control style): it builds its scene, samples
 start states and commands, names its observations, declares its reward
-terms as data in its config, says when an episode fails or succeeds, and (for
+terms and terminations as data in its config, says when an episode succeeds, and (for
 multi-phase tasks) which phase each env is in. Everything is batched torch on
 ``(num_envs, ...)`` through the env's backend; no task calls mujoco.
 """
@@ -17,6 +17,7 @@ import torch
 from sparsetrav.core.env.balance_assist import BalanceAssistConfig
 from sparsetrav.core.env.reward_terms import RewardTermConfig, build_terms
 from sparsetrav.core.env.rewards import RewardTerm
+from sparsetrav.core.env.terminations import evaluate_terminations
 
 
 @dataclass(frozen=True)
@@ -107,9 +108,20 @@ class Task(abc.ABC):
         block)."""
         return build_terms(self.reward_configs())
 
-    @abc.abstractmethod
     def failures(self, env) -> dict[str, torch.Tensor]:
-        """Named (N,) bool failure terminations (time-outs are the env's)."""
+        """Named (N,) bool failure terminations: the enabled, non-time-out entries of the
+        config's ``terminations`` (``name -> TerminationTermConfig``,
+        :mod:`~sparsetrav.core.env.terminations`), read through ``env.term_env(self)``."""
+        return evaluate_terminations(getattr(self.config, "terminations", {}),
+                                     env.term_env(self))
+
+    def time_outs(self, env) -> dict[str, torch.Tensor]:
+        """Named (N,) bool terminations that cut the episode (``time_out`` entries of the
+        config's ``terminations``; the env's own ``time_out`` comes after them)."""
+        terms = getattr(self.config, "terminations", {})
+        if not any(t.time_out and t.enabled for t in terms.values()):
+            return {}  # most tasks: no view to build
+        return evaluate_terminations(terms, env.term_env(self), time_out=True)
 
     def success(self, env) -> torch.Tensor:
         """(N,) bool: the episode counts as a success (drives the curriculum; with

@@ -261,8 +261,12 @@ class SparsetravEnv(VecEnv):
         failed = torch.zeros(self.num_envs, dtype=torch.bool)
         for mask in failures.values():
             failed |= mask
+        cuts = self.task.time_outs(self)
         self.terminated = failed
-        time_out = (self.episode_length_buf >= self.max_episode_length) & ~failed
+        time_out = self.episode_length_buf >= self.max_episode_length
+        for mask in cuts.values():
+            time_out = time_out | mask
+        time_out &= ~failed
         # An episode that ends in a failure is no success, whatever it did before.
         success = self.task.success(self) & ~failed
         # Ended by its success: a termination for rsl-rl (no bootstrap), never a time-out.
@@ -281,7 +285,7 @@ class SparsetravEnv(VecEnv):
         if len(reset_ids):
             seconds = self.episode_length_buf.double() * self.dt
             logs.update(self.rewards.pop_episode_logs(reset_ids, seconds))
-            for name, mask in failures.items():
+            for name, mask in {**failures, **cuts}.items():
                 logs[f"Episode_Termination/{name}"] = mask[reset_ids].double().mean()
             logs["Episode_Termination/time_out"] = time_out[reset_ids].double().mean()
             if self.task.config.end_on_success:

@@ -81,6 +81,7 @@ import torch
 
 from sparsetrav.core.env.reward_terms import RewardTermConfig, weight_aliases
 from sparsetrav.core.env.term_env import TermEnv
+from sparsetrav.core.env.terminations import TerminationTermConfig
 from sparsetrav.tasks.brachiation.base import LadderTask, LadderTaskConfig, progress_term
 from sparsetrav.tasks.brachiation.geometry import closest_on_bars
 from sparsetrav.tasks.brachiation.progress import ClosestApproach
@@ -94,6 +95,7 @@ from sparsetrav.tasks.brachiation.start_modes import (
     mode_probabilities,
     settle_bar_starts,
 )
+from sparsetrav.tasks.brachiation.terminations import brachiate_terminations
 from sparsetrav.tasks.brachiation.terrain.ladder import BRACHIATION_LADDER, LadderConfig
 
 HAND_PROGRESS = ("each", "trailing")
@@ -165,6 +167,9 @@ class BrachiateConfig(LadderTaskConfig):
     rewards: dict[str, RewardTermConfig] = field(default_factory=brachiate_rewards)
     """The reward block (module docstring); ``hand_progress`` picks the hand progress terms
     paid (:data:`HAND_TERMS`); ``rewards.<name>.weight=0`` drops a term."""
+    terminations: dict[str, TerminationTermConfig] = field(
+        default_factory=brachiate_terminations)
+    """``fell`` (the drop), ``stagnation`` (``tasks.brachiation.terminations``)."""
 
     def __post_init__(self) -> None:
         super().__post_init__()
@@ -296,9 +301,6 @@ class Brachiate(LadderTask):
     def dropped(self, env) -> torch.Tensor:
         c = self.contacts
         return self.fell(env) | (c.foot_contact.any(dim=1) & ~c.hand_at_bar.any(dim=1))
-
-    def failures(self, env) -> dict[str, torch.Tensor]:
-        return {"fell": self.dropped(env), "stagnation": self.stagnated.clone()}
 
     def success(self, env) -> torch.Tensor:
         return self.reached.clone()

@@ -80,8 +80,10 @@ from sparsetrav.core.env.proprio import quat_rotate
 from sparsetrav.core.env.reward_terms import RewardTermConfig, weight_aliases
 from sparsetrav.core.env.streak import extend_streak
 from sparsetrav.core.env.term_env import TermEnv
+from sparsetrav.core.env.terminations import TerminationTermConfig
 from sparsetrav.tasks.brachiation.base import LadderTask, LadderTaskConfig, fell_event
 from sparsetrav.tasks.brachiation.geometry import CONTACT_THRESHOLD_N, uprightness, yaw
+from sparsetrav.tasks.brachiation.terminations import jump_down_terminations
 
 
 # -- reward terms: fn(env) -> (N,); the task's state is env.task (a JumpDown) -----------
@@ -182,6 +184,9 @@ class JumpDownConfig(LadderTaskConfig):
     """Cosine of the base tilt above which the robot counts as upright."""
     rewards: dict[str, RewardTermConfig] = field(default_factory=jump_down_rewards)
     """The reward block (module docstring); ``rewards.<name>.weight=0`` drops a term."""
+    terminations: dict[str, TerminationTermConfig] = field(
+        default_factory=jump_down_terminations)
+    """``fell``, ``out_of_bounds`` (``tasks.brachiation.terminations``)."""
     release_clearance_m: float = 0.15
     """Hook-to-bar clearance [m] at which the release_clearance term saturates."""
     landing_hooks_free: bool = False
@@ -286,10 +291,7 @@ class JumpDown(LadderTask):
                 & ((env.base_pos[:, 2] - self.stand_height).abs() < 0.25)
                 & (torch.linalg.norm(env.backend.qvel[:, :3], dim=1) < 0.5))
 
-    # -- terminations -------------------------------------------------------------------
-    def failures(self, env) -> dict[str, torch.Tensor]:
-        return {"fell": self.fell(env), "out_of_bounds": self.left_bounds.clone()}
-
+    # -- success ------------------------------------------------------------------------
     def success(self, env) -> torch.Tensor:
         if self.config.success_hold_s > 0:
             return self.best_landed_steps.double() * env.dt >= self.config.success_hold_s

@@ -85,6 +85,7 @@ from sparsetrav.core.env.reward_terms import RewardTermConfig, weight_aliases
 from sparsetrav.core.env.standing_start import StandingStartProbe, settle_standing_start
 from sparsetrav.core.env.streak import extend_streak
 from sparsetrav.core.env.term_env import TermEnv
+from sparsetrav.core.env.terminations import TerminationTermConfig
 from sparsetrav.tasks.brachiation.base import (
     LadderTask,
     LadderTaskConfig,
@@ -96,6 +97,7 @@ from sparsetrav.tasks.brachiation.hang_start import NominalPoseConfig
 from sparsetrav.tasks.brachiation.progress import ClosestApproach
 from sparsetrav.tasks.brachiation.scoring import UP_HOLD_S
 from sparsetrav.tasks.brachiation.start_clearance import clear_of_posts
+from sparsetrav.tasks.brachiation.terminations import jump_up_terminations
 
 GRAVITY = 9.81  # [m/s²]
 PROGRESS_TERMS = ("progress_hand_l", "progress_hand_r", "progress_torso")
@@ -176,6 +178,8 @@ class JumpUpConfig(LadderTaskConfig):
     suite's Up, ``tasks.brachiation.scoring.UP_HOLD_S``)."""
     rewards: dict[str, RewardTermConfig] = field(default_factory=jump_up_rewards)
     """The reward block (module docstring); ``rewards.<name>.weight=0`` drops a term."""
+    terminations: dict[str, TerminationTermConfig] = field(default_factory=jump_up_terminations)
+    """``fell`` (``tasks.brachiation.terminations``); ``terminations.<name>=false`` drops one."""
     progress_feet_free_s: float = 0.0
     """> 0: progress pays only once both feet have been free this long in a row [s];
     approach made before moves the closest-approach reference without pay (module
@@ -293,9 +297,6 @@ class JumpUp(LadderTask):
         return torch.stack([self.hang_steps / need, self.best_hang_steps / need,
                             self.feet_free_steps * env.dt], dim=1).double()
 
-    # -- terminations -------------------------------------------------------------------
-    def failures(self, env) -> dict[str, torch.Tensor]:
-        return {"fell": self.fell(env)}
-
+    # -- success ------------------------------------------------------------------------
     def success(self, env) -> torch.Tensor:
         return self.best_hang_steps.double() * env.dt >= self.config.success_hang_s

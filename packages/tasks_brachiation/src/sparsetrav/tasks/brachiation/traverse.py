@@ -37,10 +37,12 @@ import torch
 from sparsetrav.core.env import RewardTerm
 from sparsetrav.core.env.reward_terms import build_terms
 from sparsetrav.core.env.streak import extend_streak
+from sparsetrav.core.env.terminations import TerminationTermConfig
 from sparsetrav.tasks.brachiation.base import LadderTask, LadderTaskConfig
 from sparsetrav.tasks.brachiation.brachiate import Brachiate, BrachiateConfig
 from sparsetrav.tasks.brachiation.jump_down import JumpDown, JumpDownConfig
 from sparsetrav.tasks.brachiation.jump_up import JumpUp, JumpUpConfig
+from sparsetrav.tasks.brachiation.terminations import traverse_terminations
 
 JUMP_UP, BRACHIATE, JUMP_DOWN = 0, 1, 2
 
@@ -67,6 +69,10 @@ class TraverseConfig(LadderTaskConfig):
     jump_up: JumpUpConfig = field(default_factory=JumpUpConfig)
     brachiate: BrachiateConfig = field(default_factory=BrachiateConfig)
     jump_down: JumpDownConfig = field(default_factory=JumpDownConfig)
+    terminations: dict[str, TerminationTermConfig] = field(
+        default_factory=traverse_terminations)
+    """The traverse's own (``tasks.brachiation.terminations``): the blocks' rules by phase;
+    the blocks' ``terminations`` fields are not read here."""
 
     def __post_init__(self) -> None:
         super().__post_init__()
@@ -145,13 +151,6 @@ class Traverse(LadderTask):
         masked.__name__ = f"{getattr(fn, '__name__', 'term')}_in_{self.phases[index]}"
         return masked
 
-    # -- terminations -------------------------------------------------------------------
-    def failures(self, env) -> dict[str, torch.Tensor]:
-        brachiate, jump_down = self.blocks["brachiate"], self.blocks["jump_down"]
-        in_brachiate, in_down = self.current == BRACHIATE, self.current == JUMP_DOWN
-        return {"fell": self.fell(env) | (in_brachiate & brachiate.dropped(env)),
-                "stagnation": in_brachiate & brachiate.stagnated,
-                "out_of_bounds": in_down & jump_down.left_bounds}
-
+    # -- success ------------------------------------------------------------------------
     def success(self, env) -> torch.Tensor:
         return (self.current == JUMP_DOWN) & self.blocks["jump_down"].landed_upright(env)

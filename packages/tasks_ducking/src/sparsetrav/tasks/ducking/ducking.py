@@ -46,8 +46,9 @@ base→goal [m]; "rate" terms are per second (× dt), "event" terms are not.
     that (clearance ≥ 1.1 m) and the floor far below; a torso on the floor has
     fallen and ends the episode anyway.
 Terminations
-    ``base_too_low`` (base z < ``min_base_height``), ``torso_tilt`` (torso z
-    axis more than ``max_tilt`` from vertical); time-outs are the env's.
+    The config's ``terminations`` (:mod:`sparsetrav.tasks.ducking.terminations`):
+    ``base_too_low`` (base z below a height), ``torso_tilt`` (torso z axis too far from
+    vertical); either is a fall. Time-outs are the env's.
 Success (drives the curriculum)
     The base came within ``goal_radius`` of the goal during the episode and no
     upper-body obstacle contact happened.
@@ -86,9 +87,14 @@ from sparsetrav.core.env.reward_terms import RewardTermConfig
 from sparsetrav.core.env.standing_start import StandingStartProbe, settle_standing_start
 from sparsetrav.core.env.task import Task, TaskConfig
 from sparsetrav.core.env.term_env import TermEnv
+from sparsetrav.core.env.terminations import TerminationTermConfig
 from sparsetrav.core.env.terrain_pool import TerrainPool
 from sparsetrav.core.sim.mirror import ColumnMirror
 from sparsetrav.tasks.ducking.height_map import HeightMap, HeightMapConfig, base_yaw
+from sparsetrav.tasks.ducking.terminations import (
+    TERMINATION_ALIASES,
+    ducking_terminations,
+)
 from sparsetrav.tasks.ducking.terrain.overhead_bars import (
     OverheadBarsConfig,
     OverheadBarsInfo,
@@ -105,8 +111,9 @@ class DuckingConfig(TaskConfig):
 
     #: the key of the old weight table: ``rewards.goal_sigma`` is goal_tracking's σ
     #: (``rewards.<term>=W`` still sets a weight: the term configs' shorthand)
+    #: ``min_base_height`` and ``max_tilt`` are the terminations' params
     override_aliases: ClassVar[dict[str, tuple[str, ...]]] = {
-        "rewards.goal_sigma": ("rewards.goal_tracking.params.sigma",)}
+        "rewards.goal_sigma": ("rewards.goal_tracking.params.sigma",), **TERMINATION_ALIASES}
 
     episode_length_s: float = 12.0  # goals lie up to ~5.5 m ahead
     balance_assist: BalanceAssistConfig = field(
@@ -116,6 +123,10 @@ class DuckingConfig(TaskConfig):
     height_map: HeightMapConfig = field(default_factory=HeightMapConfig)
     rewards: dict[str, RewardTermConfig] = field(default_factory=lambda: ducking_rewards())
     """The reward block (module docstring); ``rewards.<name>.weight=0`` drops a term."""
+    terminations: dict[str, TerminationTermConfig] = field(
+        default_factory=lambda: ducking_terminations())
+    """Falls (``sparsetrav.tasks.ducking.terminations``); ``terminations.<name>=false``
+    drops one."""
     curriculum_levels: int = 8  # distinct levels the K pool variants are spread over (<= K)
     curriculum_floor: float = 0.0  # fraction of the clearance range open at level 0
     goal_beyond: tuple[float, float] = (0.8, 1.5)  # goal x past the farthest obstacle centre
@@ -124,8 +135,6 @@ class DuckingConfig(TaskConfig):
     goal_floor: float = 0.15  # fraction of the start-to-goal way the goal sits at level 0
     start_margin: float = 0.5  # base x at least this far before the nearest obstacle end
     start_yaw: float = 0.3  # start heading drawn from U(±start_yaw)
-    min_base_height: float = 0.3  # base z below this is a fall
-    max_tilt: float = 1.0  # torso z axis this far from vertical is a fall
     overhead_contact_min_height: float = 0.6  # body frame z above which a contact is overhead
 
     def __post_init__(self) -> None:
@@ -147,7 +156,7 @@ class DuckingConfig(TaskConfig):
                 f"DuckingConfig.terrain.clearance={self.terrain.clearance!r} reaches down to "
                 f"height_map.split_height={self.height_map.split_height!r}: the map would read "
                 "bars as ground; lower split_height or raise the clearance")
-        for name in ("goal_radius", "start_margin", "start_yaw", "min_base_height", "max_tilt"):
+        for name in ("goal_radius", "start_margin", "start_yaw"):
             if getattr(self, name) < 0:
                 raise ValueError(f"DuckingConfig.{name}={getattr(self, name)!r}: must be >= 0")
 
@@ -197,13 +206,6 @@ def yaw_quat_mul(yaw: torch.Tensor, quat: torch.Tensor) -> torch.Tensor:
     w2, x2, y2, z2 = quat.unbind(dim=1)
     return torch.stack([w1 * w2 - z1 * z2, w1 * x2 - z1 * y2, w1 * y2 + z1 * x2,
                         w1 * z2 + z1 * w2], dim=1)
-
-
-def tilt_angle(quat: torch.Tensor) -> torch.Tensor:
-    """(N,) angle [rad] between a body's z axis and world z, from (N, 4) (w, x, y, z)."""
-    _, x, y, _ = quat.unbind(dim=1)
-    cos = (1.0 - 2.0 * (x * x + y * y)).clamp(-1.0, 1.0)  # R[2, 2]
-    return torch.acos(cos)
 
 
 # -- reward terms (fn(env) -> (N,)) -------------------------------------------------------
@@ -402,10 +404,12 @@ class DuckingTask(Task):
         return super().mirror_observation(env, group, x)
 
     def failures(self, env) -> dict[str, torch.Tensor]:
-        low = env.base_pos[:, 2] < self.config.min_base_height
-        tilted = tilt_angle(env.backend.xquat[:, env.ids.torso]) > self.config.max_tilt
-        self.fell = low | tilted
-        return {"base_too_low": low, "torso_tilt": tilted}
+        masks = super().failures(env)
+        # A fall (the "fall" term) is whichever declared termination ends the episode.
+        self.fell = torch.zeros(env.num_envs, dtype=torch.bool)
+        for mask in masks.values():
+            self.fell = self.fell | mask
+        return masks
 
     def success(self, env) -> torch.Tensor:
         return self.reached & ~self.touched
