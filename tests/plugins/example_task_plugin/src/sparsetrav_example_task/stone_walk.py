@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 import torch
 
 from sparsetrav.core.env.reward_terms import RewardTermConfig
+from sparsetrav.core.env.success import SuccessConfig
 from sparsetrav.core.env.task import Task, TaskConfig
 from sparsetrav.core.env.term_env import TermEnv
 from sparsetrav.core.env.terminations import TerminationTermConfig
@@ -38,6 +39,8 @@ class StoneWalkConfig(TaskConfig):
     # The terminations as data (core.env.terminations): name -> function, params.
     terminations: dict[str, TerminationTermConfig] = field(default_factory=lambda: {
         "base_too_low": TerminationTermConfig(base_too_low, params={"min_height": 0.3})})
+    # The success rule as data (core.env.success): the goal reached, latched.
+    success: SuccessConfig = field(default_factory=lambda: SuccessConfig(reached))
 
 
 def _yaw(quat: torch.Tensor) -> torch.Tensor:
@@ -52,6 +55,10 @@ def goal_tracking(env: TermEnv) -> torch.Tensor:
 
 def base_too_low(env: TermEnv, min_height: float) -> torch.Tensor:
     return env.base_pos[:, 2] < min_height
+
+
+def reached(env: TermEnv) -> torch.Tensor:
+    return env.task.reached.clone()
 
 
 class StoneWalk(Task):
@@ -100,6 +107,3 @@ class StoneWalk(Task):
 
     def privileged(self, env) -> torch.Tensor:
         return torch.cat([self.command(env), env.base_pos[:, 2:3]], dim=1)
-
-    def success(self, env) -> torch.Tensor:
-        return self.reached.clone()

@@ -2,7 +2,7 @@
 
 A task is one readable file (dm_control style): it builds its scene, samples
 start states and commands, names its observations, declares its reward
-terms and terminations as data in its config, says when an episode succeeds, and (for
+terms, terminations and success rule as data in its config, and (for
 multi-phase tasks) which phase each env is in. Everything is batched torch on
 ``(num_envs, ...)`` through the env's backend; no task calls mujoco.
 """
@@ -17,6 +17,7 @@ import torch
 from sparsetrav.core.env.balance_assist import BalanceAssistConfig
 from sparsetrav.core.env.reward_terms import RewardTermConfig, build_terms
 from sparsetrav.core.env.rewards import RewardTerm
+from sparsetrav.core.env.success import SuccessConfig, evaluate_success
 from sparsetrav.core.env.terminations import evaluate_terminations
 
 
@@ -36,6 +37,8 @@ class TaskConfig:
     lidar_overrides: tuple[str, ...] = ()  # --set style overrides of the sensor's config
     # Fading upright couple on the base for standing tasks (off unless the task turns it on).
     balance_assist: BalanceAssistConfig = field(default_factory=BalanceAssistConfig)
+    # When an episode counts as a success (core.env.success): func(env, **params) -> (N,) bool.
+    success: SuccessConfig = field(default_factory=SuccessConfig)
     # Paid once, on the step an episode ends as a success (term "success"; 0 = no term).
     success_bonus: float = 0.0
     # End the episode on the step it first counts as a success: a termination (no
@@ -125,8 +128,9 @@ class Task(abc.ABC):
 
     def success(self, env) -> torch.Tensor:
         """(N,) bool: the episode counts as a success (drives the curriculum; with
-        ``end_on_success`` it ends the episode the first step it is true)."""
-        return torch.zeros(env.num_envs, dtype=torch.bool)
+        ``end_on_success`` it ends the episode the first step it is true): the config's
+        ``success`` rule read through ``env.term_env(self)``."""
+        return evaluate_success(self.config.success, env.term_env(self))
 
     def mirror_observation(self, env, group: str, x: torch.Tensor) -> torch.Tensor:
         """The left/right mirror (y -> -y) of this task's part of observation ``group``.

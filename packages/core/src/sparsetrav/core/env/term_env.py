@@ -1,8 +1,10 @@
-"""What a reward-term function reads: the env at one control step, as a typed view.
+"""What a reward, termination or success function reads: the env at one control step,
+as a typed view.
 
-The env builds a :class:`TermEnv` after the step's physics, terminations and success
-(:meth:`SparsetravEnv.term_env`) and hands it to every reward term; a term reads
-nothing else of the env. Shapes: N envs, B bodies of the model, J actuated joints,
+The env builds a :class:`TermEnv` (:meth:`SparsetravEnv.term_env`) for the step's
+terminations and success, then after them for every reward term; a term reads nothing
+else of the env (``terminated`` and ``ended_in_success`` are this step's only in the
+rewards' view). Shapes: N envs, B bodies of the model, J actuated joints,
 nv velocity coordinates.
 """
 

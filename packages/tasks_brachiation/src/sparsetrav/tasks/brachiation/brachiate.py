@@ -80,6 +80,7 @@ from typing import ClassVar
 import torch
 
 from sparsetrav.core.env.reward_terms import RewardTermConfig, weight_aliases
+from sparsetrav.core.env.success import SuccessConfig
 from sparsetrav.core.env.term_env import TermEnv
 from sparsetrav.core.env.terminations import TerminationTermConfig
 from sparsetrav.tasks.brachiation.base import LadderTask, LadderTaskConfig, progress_term
@@ -95,6 +96,7 @@ from sparsetrav.tasks.brachiation.start_modes import (
     mode_probabilities,
     settle_bar_starts,
 )
+from sparsetrav.tasks.brachiation.success import goal_reached
 from sparsetrav.tasks.brachiation.terminations import brachiate_terminations
 from sparsetrav.tasks.brachiation.terrain.ladder import BRACHIATION_LADDER, LadderConfig
 
@@ -170,6 +172,8 @@ class BrachiateConfig(LadderTaskConfig):
     terminations: dict[str, TerminationTermConfig] = field(
         default_factory=brachiate_terminations)
     """``fell`` (the drop), ``stagnation`` (``tasks.brachiation.terminations``)."""
+    success: SuccessConfig = field(default_factory=lambda: SuccessConfig(goal_reached))
+    """The goal reached while hanging, latched (``tasks.brachiation.success``)."""
 
     def __post_init__(self) -> None:
         super().__post_init__()
@@ -301,6 +305,3 @@ class Brachiate(LadderTask):
     def dropped(self, env) -> torch.Tensor:
         c = self.contacts
         return self.fell(env) | (c.foot_contact.any(dim=1) & ~c.hand_at_bar.any(dim=1))
-
-    def success(self, env) -> torch.Tensor:
-        return self.reached.clone()

@@ -79,10 +79,12 @@ from sparsetrav.core.env import BalanceAssistConfig
 from sparsetrav.core.env.proprio import quat_rotate
 from sparsetrav.core.env.reward_terms import RewardTermConfig, weight_aliases
 from sparsetrav.core.env.streak import extend_streak
+from sparsetrav.core.env.success import SuccessConfig
 from sparsetrav.core.env.term_env import TermEnv
 from sparsetrav.core.env.terminations import TerminationTermConfig
 from sparsetrav.tasks.brachiation.base import LadderTask, LadderTaskConfig, fell_event
 from sparsetrav.tasks.brachiation.geometry import CONTACT_THRESHOLD_N, uprightness, yaw
+from sparsetrav.tasks.brachiation.success import landed
 from sparsetrav.tasks.brachiation.terminations import jump_down_terminations
 
 
@@ -187,6 +189,8 @@ class JumpDownConfig(LadderTaskConfig):
     terminations: dict[str, TerminationTermConfig] = field(
         default_factory=jump_down_terminations)
     """``fell``, ``out_of_bounds`` (``tasks.brachiation.terminations``)."""
+    success: SuccessConfig = field(default_factory=lambda: SuccessConfig(landed))
+    """Landed upright, held ``success_hold_s`` if > 0 (``tasks.brachiation.success``)."""
     release_clearance_m: float = 0.15
     """Hook-to-bar clearance [m] at which the release_clearance term saturates."""
     landing_hooks_free: bool = False
@@ -290,9 +294,3 @@ class JumpDown(LadderTask):
                 & (uprightness(env.base_quat) > self.config.upright_cos)
                 & ((env.base_pos[:, 2] - self.stand_height).abs() < 0.25)
                 & (torch.linalg.norm(env.backend.qvel[:, :3], dim=1) < 0.5))
-
-    # -- success ------------------------------------------------------------------------
-    def success(self, env) -> torch.Tensor:
-        if self.config.success_hold_s > 0:
-            return self.best_landed_steps.double() * env.dt >= self.config.success_hold_s
-        return self.landed_upright(env)

@@ -84,6 +84,7 @@ from sparsetrav.core.env.randomization import perturb_initial_state
 from sparsetrav.core.env.reward_terms import RewardTermConfig, weight_aliases
 from sparsetrav.core.env.standing_start import StandingStartProbe, settle_standing_start
 from sparsetrav.core.env.streak import extend_streak
+from sparsetrav.core.env.success import SuccessConfig
 from sparsetrav.core.env.term_env import TermEnv
 from sparsetrav.core.env.terminations import TerminationTermConfig
 from sparsetrav.tasks.brachiation.base import (
@@ -97,6 +98,7 @@ from sparsetrav.tasks.brachiation.hang_start import NominalPoseConfig
 from sparsetrav.tasks.brachiation.progress import ClosestApproach
 from sparsetrav.tasks.brachiation.scoring import UP_HOLD_S
 from sparsetrav.tasks.brachiation.start_clearance import clear_of_posts
+from sparsetrav.tasks.brachiation.success import hang_held
 from sparsetrav.tasks.brachiation.terminations import jump_up_terminations
 
 GRAVITY = 9.81  # [m/s²]
@@ -180,6 +182,8 @@ class JumpUpConfig(LadderTaskConfig):
     """The reward block (module docstring); ``rewards.<name>.weight=0`` drops a term."""
     terminations: dict[str, TerminationTermConfig] = field(default_factory=jump_up_terminations)
     """``fell`` (``tasks.brachiation.terminations``); ``terminations.<name>=false`` drops one."""
+    success: SuccessConfig = field(default_factory=lambda: SuccessConfig(hang_held))
+    """Both hooks held ``success_hang_s`` (``tasks.brachiation.success``)."""
     progress_feet_free_s: float = 0.0
     """> 0: progress pays only once both feet have been free this long in a row [s];
     approach made before moves the closest-approach reference without pay (module
@@ -296,7 +300,3 @@ class JumpUp(LadderTask):
         need = self.config.success_hang_s / env.dt
         return torch.stack([self.hang_steps / need, self.best_hang_steps / need,
                             self.feet_free_steps * env.dt], dim=1).double()
-
-    # -- success ------------------------------------------------------------------------
-    def success(self, env) -> torch.Tensor:
-        return self.best_hang_steps.double() * env.dt >= self.config.success_hang_s

@@ -37,11 +37,13 @@ import torch
 from sparsetrav.core.env import RewardTerm
 from sparsetrav.core.env.reward_terms import build_terms
 from sparsetrav.core.env.streak import extend_streak
+from sparsetrav.core.env.success import SuccessConfig
 from sparsetrav.core.env.terminations import TerminationTermConfig
 from sparsetrav.tasks.brachiation.base import LadderTask, LadderTaskConfig
 from sparsetrav.tasks.brachiation.brachiate import Brachiate, BrachiateConfig
 from sparsetrav.tasks.brachiation.jump_down import JumpDown, JumpDownConfig
 from sparsetrav.tasks.brachiation.jump_up import JumpUp, JumpUpConfig
+from sparsetrav.tasks.brachiation.success import traverse_landed
 from sparsetrav.tasks.brachiation.terminations import traverse_terminations
 
 JUMP_UP, BRACHIATE, JUMP_DOWN = 0, 1, 2
@@ -73,6 +75,9 @@ class TraverseConfig(LadderTaskConfig):
         default_factory=traverse_terminations)
     """The traverse's own (``tasks.brachiation.terminations``): the blocks' rules by phase;
     the blocks' ``terminations`` fields are not read here."""
+    success: SuccessConfig = field(default_factory=lambda: SuccessConfig(traverse_landed))
+    """Landed upright in the jump-down phase (``tasks.brachiation.success``; the blocks'
+    ``success`` fields are not read here)."""
 
     def __post_init__(self) -> None:
         super().__post_init__()
@@ -150,7 +155,3 @@ class Traverse(LadderTask):
             return fn(env.term_env(block)) * (self.current == index)
         masked.__name__ = f"{getattr(fn, '__name__', 'term')}_in_{self.phases[index]}"
         return masked
-
-    # -- success ------------------------------------------------------------------------
-    def success(self, env) -> torch.Tensor:
-        return (self.current == JUMP_DOWN) & self.blocks["jump_down"].landed_upright(env)

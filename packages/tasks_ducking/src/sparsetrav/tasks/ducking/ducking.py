@@ -50,8 +50,9 @@ Terminations
     ``base_too_low`` (base z below a height), ``torso_tilt`` (torso z axis too far from
     vertical); either is a fall. Time-outs are the env's.
 Success (drives the curriculum)
-    The base came within ``goal_radius`` of the goal during the episode and no
-    upper-body obstacle contact happened.
+    The config's ``success`` (:mod:`sparsetrav.tasks.ducking.success`): the base came
+    within ``goal_radius`` of the goal during the episode and no upper-body obstacle
+    contact happened.
 Curriculum
     The ``K = terrain_variants`` pool variants are spread over
     ``curriculum_levels`` distinct levels in [0, 1] (about K / levels variants
@@ -85,12 +86,14 @@ from sparsetrav.core.env.proprio import to_yaw_frame
 from sparsetrav.core.env.randomization import perturb_initial_state
 from sparsetrav.core.env.reward_terms import RewardTermConfig
 from sparsetrav.core.env.standing_start import StandingStartProbe, settle_standing_start
+from sparsetrav.core.env.success import SuccessConfig
 from sparsetrav.core.env.task import Task, TaskConfig
 from sparsetrav.core.env.term_env import TermEnv
 from sparsetrav.core.env.terminations import TerminationTermConfig
 from sparsetrav.core.env.terrain_pool import TerrainPool
 from sparsetrav.core.sim.mirror import ColumnMirror
 from sparsetrav.tasks.ducking.height_map import HeightMap, HeightMapConfig, base_yaw
+from sparsetrav.tasks.ducking.success import reached_untouched
 from sparsetrav.tasks.ducking.terminations import (
     TERMINATION_ALIASES,
     ducking_terminations,
@@ -127,6 +130,8 @@ class DuckingConfig(TaskConfig):
         default_factory=lambda: ducking_terminations())
     """Falls (``sparsetrav.tasks.ducking.terminations``); ``terminations.<name>=false``
     drops one."""
+    success: SuccessConfig = field(default_factory=lambda: SuccessConfig(reached_untouched))
+    """Goal reached, no overhead contact (``sparsetrav.tasks.ducking.success``)."""
     curriculum_levels: int = 8  # distinct levels the K pool variants are spread over (<= K)
     curriculum_floor: float = 0.0  # fraction of the clearance range open at level 0
     goal_beyond: tuple[float, float] = (0.8, 1.5)  # goal x past the farthest obstacle centre
@@ -410,6 +415,3 @@ class DuckingTask(Task):
         for mask in masks.values():
             self.fell = self.fell | mask
         return masks
-
-    def success(self, env) -> torch.Tensor:
-        return self.reached & ~self.touched
