@@ -4,8 +4,9 @@ Start
     Hanging from bar 0 by both hooks: the variant's settled hanging start
     (:mod:`~sparsetrav.tasks.brachiation.hang_start`), base and joint velocities
     randomized (positions would unseat the hooks). ``start_modes`` adds starts
-    hanging from a bar along the ladder
-    (:mod:`~sparsetrav.tasks.brachiation.start_modes`); the default is bar 0 only.
+    hanging from a bar along the ladder, or with one hook on bar k and the other
+    on bar k+1 (:mod:`~sparsetrav.tasks.brachiation.start_modes`); the default is
+    bar 0 only.
 Command
     A planar goal: the centre (x, y) of a bar drawn uniformly from bars
     ``1 .. 1 + round(ℓ·(n − 3))`` at each reset (ℓ = the env's curriculum
@@ -93,9 +94,11 @@ from sparsetrav.tasks.brachiation.start_modes import (
     draw_goal_bars,
     draw_modes,
     draw_start_bars,
+    draw_straddles,
     mode_probabilities,
     settle_bar_starts,
 )
+from sparsetrav.tasks.brachiation.straddle_start import settle_straddle_starts
 from sparsetrav.tasks.brachiation.success import goal_reached
 from sparsetrav.tasks.brachiation.terminations import brachiate_terminations
 from sparsetrav.tasks.brachiation.terrain.ladder import BRACHIATION_LADDER, LadderConfig
@@ -164,8 +167,9 @@ class BrachiateConfig(LadderTaskConfig):
     """Episode ends if no progress step is gained for this long away from the goal [s]."""
     start_modes: dict[str, float] = field(default_factory=lambda: dict(DEFAULT_START_MODES))
     """Relative weight of each start mode (:mod:`~sparsetrav.tasks.brachiation.start_modes`):
-    "bar0" hangs from the first bar, "mid_ladder" from a bar drawn along the ladder;
-    normalized per reset draw (``start_modes.mid_ladder=1`` with ``bar0=1``: half each)."""
+    "bar0" hangs from the first bar, "mid_ladder" from a bar drawn along the ladder,
+    "straddle" with one hook on bar k and the other on bar k+1; normalized per reset
+    draw (``start_modes.mid_ladder=1`` with ``bar0=1``: half each)."""
     rewards: dict[str, RewardTermConfig] = field(default_factory=brachiate_rewards)
     """The reward block (module docstring); ``hand_progress`` picks the hand progress terms
     paid (:data:`HAND_TERMS`); ``rewards.<name>.weight=0`` drops a term."""
@@ -206,6 +210,11 @@ class Brachiate(LadderTask):
         if self.mode_probs[START_MODES.index("mid_ladder")] > 0:
             self.bar_starts = settle_bar_starts(env, self.ladder, self.hang, self.ref,
                                                 self.nominal, self.config.nominal)
+        self.straddles = None
+        if self.mode_probs[START_MODES.index("straddle")] > 0:
+            self.straddles = settle_straddle_starts(
+                env, self.ladder, self.hang, self.ref, self.nominal, self.config.nominal,
+                self.config.grasp_radius, self.cup_local, self.cup_offset)
 
     # -- episodes -----------------------------------------------------------------
     def reset(self, env, env_ids: torch.Tensor) -> None:
@@ -217,10 +226,19 @@ class Brachiate(LadderTask):
             mid = mode == START_MODES.index("mid_ladder")
             if mid.any():
                 start[mid] = draw_start_bars(self.bar_starts.ok[variants[mid]], env.gen)
-            self.start_mode[env_ids] = mode
             qpos = self.hang.qpos[variants]
             if self.bar_starts is not None:
                 qpos = torch.where(mid[:, None], self.bar_starts.qpos[variants, start], qpos)
+            straddle = mode == START_MODES.index("straddle")
+            if straddle.any():
+                rows = torch.nonzero(straddle).flatten()
+                v = variants[rows]
+                bar, side, has = draw_straddles(self.straddles.ok[v], env.gen)
+                # A variant without a straddle (bars beyond reach) hangs from bar 0.
+                qpos[rows[has]] = self.straddles.qpos[v[has], bar[has], side[has]]
+                start[rows[has]] = bar[has]
+                mode[rows[~has]] = START_MODES.index("bar0")
+            self.start_mode[env_ids] = mode
             self.write_hanging_start(env, env_ids, qpos)
         else:
             self.write_hanging_start(env, env_ids)

@@ -10,6 +10,11 @@ Modes (``BrachiateConfig.start_modes`` maps each to a relative weight)
     variant's settled bar-0 hang (the nominal pose has the soles 9 mm inside each
     other, which the bar-0 settle pushes apart), checked free of penetration, and
     settled like bar 0's, once at setup.
+    ``straddle``: one hook seated on bar k, the other on bar k+1, k in 0 .. n-3,
+    either hook leading, drawn per reset uniformly among the variant's settled
+    straddles (:mod:`~sparsetrav.tasks.brachiation.straddle_start`); a variant
+    without one (bars beyond the arms' reach) starts from the two-hook hang at
+    bar 0 and counts as ``bar0``. The start bar is k, the trailing one.
 Goal
     Drawn relative to the start bar k with the rule that holds from bar 0: uniform
     over bars ``k+1 .. k + last``, ``last = 1 + round(ℓ·(span − 1))`` with the
@@ -35,8 +40,8 @@ from sparsetrav.tasks.brachiation.placement_check import (
     min_contact_distance,
 )
 
-START_MODES = ("bar0", "mid_ladder")
-DEFAULT_START_MODES = {"bar0": 1.0, "mid_ladder": 0.0}
+START_MODES = ("bar0", "mid_ladder", "straddle")
+DEFAULT_START_MODES = {"bar0": 1.0, "mid_ladder": 0.0, "straddle": 0.0}
 
 
 def check_start_modes(modes: dict[str, float], owner: str) -> None:
@@ -110,6 +115,17 @@ def draw_start_bars(ok: torch.Tensor, gen: torch.Generator) -> torch.Tensor:
     none = ~ok.any(dim=1)
     weights[none, 0] = 1.0
     return torch.multinomial(weights, 1, generator=gen).squeeze(1)
+
+
+def draw_straddles(ok: torch.Tensor, gen: torch.Generator
+                   ) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+    """Per row of ``ok`` (n, B, 2) a (bar, leading side) drawn uniformly among its True
+    entries: bar (n,), side (n,), and (n,) whether the row had any (else bar 0, side 0)."""
+    flat = ok.flatten(1).double()
+    has = ok.flatten(1).any(dim=1)
+    flat[~has, 0] = 1.0
+    pick = torch.multinomial(flat, 1, generator=gen).squeeze(1)
+    return pick // 2, pick % 2, has
 
 
 def draw_goal_bars(start: torch.Tensor, num_bars: torch.Tensor, levels: torch.Tensor | None,
