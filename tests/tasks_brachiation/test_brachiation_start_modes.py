@@ -19,6 +19,7 @@ from sparsetrav.tasks.brachiation.hang_start import place_hang
 from sparsetrav.tasks.brachiation.placement_check import min_contact_distance
 from sparsetrav.tasks.brachiation.start_modes import START_MODES
 from sparsetrav.tasks.brachiation.terrain.ladder import BRACHIATION_LADDER
+from sparsetrav.tasks.brachiation.traverse import Traverse, TraverseConfig
 
 MID = START_MODES.index("mid_ladder")
 STRADDLE = START_MODES.index("straddle")
@@ -211,3 +212,10 @@ def test_straddles_beyond_reach_fall_back_to_the_bar_0_hang():
     task.reset(env, torch.arange(2))
     assert (task.start_mode == 0).all() and (task.start_bar == 0).all()
     torch.testing.assert_close(env.backend.qpos, task.hang.qpos[task.ladder.variant])
+
+
+def test_a_traverse_refuses_start_modes_for_its_brachiate_block():
+    cfg = TraverseConfig(lidar=False, terrain_variants=1,
+                         brachiate=BrachiateConfig(start_modes={"mid_ladder": 1.0}))
+    with pytest.raises(ValueError, match="leave start_modes at bar0"):
+        SparsetravEnv(Traverse(cfg), EnvConfig(num_envs=1, seed=0))

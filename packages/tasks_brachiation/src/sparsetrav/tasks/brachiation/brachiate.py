@@ -206,6 +206,10 @@ class Brachiate(LadderTask):
         # Only a config with some weight off bar 0 draws modes: the default stays bit for
         # bit the bar-0 start (same random draws).
         self.draws_modes = bool(self.mode_probs[0] < 1.0)
+        if self.draws_modes and self.hang is None:
+            raise ValueError(f"BrachiateConfig.start_modes={self.config.start_modes!r}: this "
+                             "brachiate block does not start hanging (a traverse's starts "
+                             "standing); leave start_modes at bar0 here")
         self.bar_starts = None
         if self.mode_probs[START_MODES.index("mid_ladder")] > 0:
             self.bar_starts = settle_bar_starts(env, self.ladder, self.hang, self.ref,
