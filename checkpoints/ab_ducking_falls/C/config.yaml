@@ -1,6 +1,6 @@
 task: ducking
 num_envs: 256
-iterations: 3075
+iterations: 5000
 seed: 0
 num_steps_per_env: 24
 save_interval: 25
@@ -21,5 +21,6 @@ exploration:
   schedule_start: 0
   schedule_iterations: 0
   joint_std_max: []
+symmetry: {enabled: false, use_data_augmentation: true, use_mirror_loss: false, mirror_loss_coeff: 0.0}
 task_overrides: [lidar=false, success_bonus=200, end_on_success=true, balance_assist.fade_rule=falls]
 env_overrides: [sim.nthread=1, curriculum.initial_level=0.2857, curriculum.rule=windowed]
