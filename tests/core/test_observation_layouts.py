@@ -19,6 +19,7 @@ import pytest
 import torch
 
 from sparsetrav.core.env.factory import make_env
+from sparsetrav.core.plugins import get_registry
 
 REFERENCE = pathlib.Path(__file__).with_name("data") / "observation_layouts.pt"
 NUM_ENVS, STEPS = 2, 6
@@ -57,6 +58,8 @@ def reference() -> dict:
 
 @pytest.mark.parametrize("case", list(CASES))
 def test_observations_are_bit_identical_to_the_recorded_layout(case, reference):
+    if CASES[case][0] not in get_registry().names("task"):
+        pytest.skip(f"task {CASES[case][0]!r} not installed (tests/plugins/example_task_plugin)")
     got, want = record(case), reference[case]
     assert len(got) == len(want)
     for step, (g, w) in enumerate(zip(got, want, strict=True)):

@@ -1,11 +1,13 @@
 """Left/right mirrors of an env's states, actions and observation groups (y -> -y).
 
-The env owns the layout of ``proprio``, ``phase``, the tail of ``privileged``
-(contacts, base velocity, battery, thermal) and the head of ``critic_state``
-(time left, reward at stake); the task mirrors what only it knows through
-:meth:`~sparsetrav.core.env.task.Task.mirror_observation` (``command``, its
-head of ``privileged``, its tail of ``critic_state``, ``aux``). A group neither
-knows (``lidar``) is refused, naming it. Frame conventions: :mod:`sparsetrav.core.sim.mirror`.
+An observation group is mirrored term by term (the env's layout of each emitted group,
+``SparsetravEnv.observation_layout``): a term whose config names a ``mirror`` (the
+functions below: the proprio history, contacts, base velocity, thermal, invariant
+columns) is mapped by it; the others (``command``, the task's head of ``privileged``,
+its tail of ``critic_state``, ``aux``) by the task's
+:meth:`~sparsetrav.core.env.task.Task.mirror_observation` with the group's name. A
+group neither knows (``lidar``) is refused, naming it. Frame conventions:
+:mod:`sparsetrav.core.sim.mirror`.
 """
 
 from __future__ import annotations
@@ -22,8 +24,6 @@ from sparsetrav.core.sim.mirror import (
     mirror_partners,
 )
 
-#: groups whose values do not change under the mirror (the phase id)
-INVARIANT_GROUPS = ("phase",)
 #: [rad] how far from its own mirror the default pose and the action offset may be: actions
 #: and q_rel mirror linearly only about a symmetric pose (the ladder tasks' nominal hang,
 #: solved on the CAD, is 1.3e-4 rad from symmetric)
@@ -97,28 +97,22 @@ class EnvMirror:
                          self.actions.angles(act)], dim=-1)
         return out.reshape(x.shape)
 
-    def privileged(self, x: torch.Tensor) -> torch.Tensor:
-        """(n, P + C + 6 + 1 + J): the task's part, contacts, base qvel[:6], battery, thermal."""
-        c, j = self.contacts.numel(), self.joints.perm.numel()
-        p = x.shape[1] - (c + 6 + 1 + j)
-        task, contacts, base_vel, volt, heat = x.split([p, c, 6, 1, j], dim=1)
-        return torch.cat([self._task("privileged", task), contacts[:, self.contacts.to(x.device)],
-                          BASE_QVEL(base_vel), volt, self.joints.scalars(heat)], dim=1)
-
-    def critic_state(self, x: torch.Tensor) -> torch.Tensor:
-        """(n, 2 + C): time left and reward at stake (invariant), then the task's part."""
-        head, tail = x[:, :2], x[:, 2:]
-        return torch.cat([head, self._task("critic_state", tail)], dim=1) if tail.shape[1] else x
-
     def group(self, name: str, x: torch.Tensor) -> torch.Tensor:
-        """The mirror of observation group ``name`` (n, D)."""
-        if name in INVARIANT_GROUPS:
-            return x
-        own = {"proprio": self.proprio, "privileged": self.privileged,
-               "critic_state": self.critic_state}
-        if name in own:
-            return own[name](x)
-        return self._task(name, x)
+        """The mirror of observation group ``name`` (n, D), term by term."""
+        layout = self.env.observation_layout.get(name)
+        if layout is None:
+            return self._task(name, x)
+        terms = self.env.task.observation_groups()[name].terms
+        widths = [w for _, w in layout]
+        if sum(widths) != x.shape[1]:
+            raise ValueError(f"mirror of {name!r}: {x.shape[1]} columns, the env's layout "
+                             f"{layout} has {sum(widths)}")
+        chunks = x.split(widths, dim=1) if len(layout) > 1 else (x,)
+        out = []
+        for (term, _), chunk in zip(layout, chunks, strict=True):
+            fn = terms[term].mirror
+            out.append(fn(self, chunk) if fn is not None else self._task(name, chunk))
+        return out[0] if len(out) == 1 else torch.cat(out, dim=1)
 
     def observations(self, obs: TensorDict) -> TensorDict:
         """Every group of ``obs`` mirrored (same keys and batch size)."""
@@ -131,3 +125,29 @@ class EnvMirror:
             raise ValueError(f"task {self.env.task.name!r}: mirror of {group!r} has shape "
                              f"{tuple(out.shape)}, not {tuple(x.shape)}")
         return out
+
+
+# -- the mirrors of the env's observation terms (ObservationTermConfig.mirror) -------------
+def unchanged(m: EnvMirror, x: torch.Tensor) -> torch.Tensor:
+    """Columns the mirror leaves as they are (phase id, timers, battery)."""
+    return x
+
+
+def proprio_history(m: EnvMirror, x: torch.Tensor) -> torch.Tensor:
+    """The proprio history (:meth:`EnvMirror.proprio`)."""
+    return m.proprio(x)
+
+
+def contact_bodies(m: EnvMirror, x: torch.Tensor) -> torch.Tensor:
+    """(n, C) contact flags of the hands then feet: each body's partner's."""
+    return x[:, m.contacts.to(x.device)]
+
+
+def base_velocity(m: EnvMirror, x: torch.Tensor) -> torch.Tensor:
+    """(n, 6) the free base's qvel (linear polar, angular axial)."""
+    return BASE_QVEL(x)
+
+
+def joint_scalars(m: EnvMirror, x: torch.Tensor) -> torch.Tensor:
+    """(n, J) one value per joint (thermal): each joint's partner's."""
+    return m.joints.scalars(x)

@@ -1,8 +1,8 @@
 """What a task module implements. The env runtime (:class:`SparsetravEnv`) owns the loop.
 
 A task is one readable file (dm_control style): it builds its scene, samples
-start states and commands, names its observations, declares its reward
-terms, terminations and success rule as data in its config, and (for
+start states and commands, declares its observation groups, reward terms,
+terminations and success rule as data in its config, and (for
 multi-phase tasks) which phase each env is in. Everything is batched torch on
 ``(num_envs, ...)`` through the env's backend; no task calls mujoco.
 """
@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 import torch
 
 from sparsetrav.core.env.balance_assist import BalanceAssistConfig
+from sparsetrav.core.env.observations import ObservationGroupConfig, default_observations
 from sparsetrav.core.env.reward_terms import RewardTermConfig, build_terms
 from sparsetrav.core.env.rewards import RewardTerm
 from sparsetrav.core.env.success import SuccessConfig, evaluate_success
@@ -35,6 +36,10 @@ class TaskConfig:
     lidar: bool = True  # attach a lidar to the observations (group "lidar")
     lidar_sensor: str = "e1r"  # registered sensor: e1r (training noise), e1r-validation, ...
     lidar_overrides: tuple[str, ...] = ()  # --set style overrides of the sensor's config
+    # The observation groups, name -> ObservationGroupConfig (core.env.observations), in
+    # the order the env's TensorDict holds them.
+    observations: dict[str, ObservationGroupConfig] = field(
+        default_factory=default_observations)
     # Fading upright couple on the base for standing tasks (off unless the task turns it on).
     balance_assist: BalanceAssistConfig = field(default_factory=BalanceAssistConfig)
     # When an episode counts as a success (core.env.success): func(env, **params) -> (N,) bool.
@@ -99,6 +104,11 @@ class Task(abc.ABC):
     def aux_targets(self, env) -> torch.Tensor | None:
         """(N, A) targets of auxiliary heads (the centerline decoder), or None."""
         return None
+
+    def observation_groups(self) -> dict[str, ObservationGroupConfig]:
+        """The groups this task emits, as declared in its config's ``observations``
+        (:mod:`~sparsetrav.core.env.observations`)."""
+        return dict(getattr(self.config, "observations", None) or default_observations())
 
     def reward_configs(self) -> dict[str, RewardTermConfig]:
         """The terms this task pays, as declared in its config's ``rewards``

@@ -1,20 +1,25 @@
-"""What a reward, termination or success function reads: the env at one control step,
-as a typed view.
+"""What a reward, termination, success or observation function reads: the env at one
+control step, as a typed view.
 
 The env builds a :class:`TermEnv` (:meth:`SparsetravEnv.term_env`) for the step's
-terminations and success, then after them for every reward term; a term reads nothing
-else of the env (``terminated`` and ``ended_in_success`` are this step's only in the
-rewards' view). Shapes: N envs, B bodies of the model, J actuated joints,
-nv velocity coordinates.
+terminations and success, then after them for every reward term, then for the
+observation terms; a term reads nothing else of the env (``terminated`` and
+``ended_in_success`` are this step's only in the rewards' and observations' views).
+Shapes: N envs, B bodies of the model, J actuated joints, nv velocity coordinates.
 """
 
 from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import torch
+
+if TYPE_CHECKING:
+    from sparsetrav.core.env.history import FrameHistory
+    from sparsetrav.core.env.rewards import RewardManager
+    from sparsetrav.core.env.task import Task
 
 
 @dataclass(frozen=True)
@@ -36,9 +41,12 @@ class TermEnv:
     table, ``desired_torque`` / ``abs_torque`` (N, J) [N·m], ``thermal`` (N, J),
     ``voltage`` (N,) [V]). actuated: the actuated joints (``q``, ``qd`` (N, J)).
     filter_result: this step's target filter output (``penalty`` (N,)).
+    history: the proprio frame history (``flat()`` (N, L·D), this step's frame pushed
+    before the observation terms). sensors: attached sensors by name (``frame.data``).
+    rewards: the reward manager (``at_stake()`` (N,), ``step_terms`` (N, T)).
     """
 
-    task: Any
+    task: Task
     num_envs: int
     dt: float
     base_pos: torch.Tensor
@@ -54,15 +62,18 @@ class TermEnv:
     pipeline: Any
     actuated: Any
     filter_result: Any
+    history: FrameHistory
+    sensors: dict[str, Any]
+    rewards: RewardManager
 
     @classmethod
-    def of(cls, env: Any, task: Any = None) -> TermEnv:
+    def of(cls, env: Any, task: Task | None = None) -> TermEnv:
         """The view of ``env`` now (its task unless ``task`` is given)."""
         values = {f.name: getattr(env, f.name) for f in dataclasses.fields(cls)}
         if task is not None:
             values["task"] = task
         return cls(**values)
 
-    def term_env(self, task: Any = None) -> TermEnv:
+    def term_env(self, task: Task | None = None) -> TermEnv:
         """This view with ``task`` as the task (itself if None)."""
         return self if task is None else dataclasses.replace(self, task=task)

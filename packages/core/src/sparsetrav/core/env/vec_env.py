@@ -32,6 +32,7 @@ from sparsetrav.core.env.base_rewards import BASE_REWARD_ALIASES, base_reward_bl
 from sparsetrav.core.env.curriculum import CurriculumConfig, LevelCurriculum
 from sparsetrav.core.env.history import FrameHistory
 from sparsetrav.core.env.mirror import EnvMirror
+from sparsetrav.core.env.observations import evaluate_observations
 from sparsetrav.core.env.proprio import proprio_frame
 from sparsetrav.core.env.randomization import (
     Disturbances,
@@ -63,8 +64,8 @@ class EnvConfig:
     # The base reward block, name -> term (core.env.base_rewards), in the order logged.
     rewards: dict[str, RewardTermConfig] = dataclasses.field(default_factory=base_reward_block)
     model_extension: str = ""  # a sysid fitted.yaml applied to actuation and model ("" = none)
-    # Emit the critic-only group "critic_state" (time left, progress at stake, the task's
-    # episode state); the actor and the student never read it.
+    # Emit the task's critic-only observation groups ("critic_state": time left, progress
+    # at stake, the task's episode state); the actor and the student never read them.
     critic_state: bool = False
     # Registered torque-limit models added after the robot's actuation stages, by name, and
     # "<model>.<field>=<value>" on their params (sparsetrav.core.actuation.torque_limit).
@@ -328,35 +329,11 @@ class SparsetravEnv(VecEnv):
                               self.backend.qvel[:, 3:6], self.actions)
         return frame.float()
 
-    def _critic_state(self) -> torch.Tensor:
-        """(N, 2 + C): the fraction of the episode left, what the forfeited terms have
-        earned this episode (lost on a failure), then the task's :meth:`Task.critic_state`."""
-        left = 1.0 - self.episode_length_buf.double() / self.max_episode_length
-        parts = [left[:, None], self.rewards.at_stake()[:, None].double()]
-        extra = self.task.critic_state(self)
-        if extra is not None:
-            parts.append(extra.double())
-        return torch.cat(parts, dim=1).float()
-
     def _observations(self) -> TensorDict:
+        """The task's declared groups (:mod:`~sparsetrav.core.env.observations`) after
+        pushing this step's proprio frame; their term layout is kept in
+        :attr:`observation_layout` (group -> [(term, width)], the mirror splits by it)."""
         self.history.push(self._proprio())
-        p = self.pipeline
-        contacts = (self.body_contact_force[:, self.ids.contact_bodies] > 1.0).float()
-        # EnvMirror (core.env.mirror) mirrors this layout part by part: keep them in step.
-        privileged = torch.cat([
-            self.task.privileged(self).float(), contacts, self.backend.qvel[:, :6].float(),
-            p.voltage[:, None].float() / p.config.battery.v_nom, p.thermal.float()], dim=1)
-        groups = {
-            "proprio": self.history.flat(),
-            "command": self.task.command(self).float(),
-            "privileged": privileged,
-            "phase": self.task.phase(self)[:, None].float(),
-        }
-        aux = self.task.aux_targets(self)
-        if aux is not None:
-            groups["aux"] = aux.float()
-        if self.env_cfg.critic_state:
-            groups["critic_state"] = self._critic_state()
-        for name, sensor in self.sensors.items():
-            groups[name] = sensor.frame.data
+        groups, self.observation_layout = evaluate_observations(
+            self.task.observation_groups(), self.term_env(), self.env_cfg.critic_state)
         return TensorDict(groups, batch_size=[self.num_envs])
