@@ -66,3 +66,25 @@ def test_a_field_that_holds_state_on_one_side_only_is_refused():
         restore_env(env, snapshot_env(_Env(optional=False)))
     with pytest.raises(ValueError, match=r"saved but not here \['assist.falls_scale'\]"):
         restore_env(_Env(optional=False), snapshot_env(env))
+
+
+class _Ids:  # derived constants of the build (an env's ``ids``)
+    def __init__(self, name="arm_joints"):
+        setattr(self, name, torch.arange(3))
+
+
+_Ids.__module__ = "sparsetrav.tests.snapshot"
+
+
+def test_ids_are_no_state_and_a_file_whose_ids_differ_restores():
+    env = _Env()
+    env.ids = _Ids()
+    saved = snapshot_env(env)
+    assert not any(k.startswith("ids") for k in saved["objects"])
+    # A state file written while ids was walked, under a since renamed field.
+    saved["objects"]["ids.limb_budgets.[0]"] = torch.ones(2)
+    saved["objects"]["ids.arm_joints"] = torch.arange(5)
+    env.ids = _Ids("limb_joints")
+    env.steps = 4
+    restore_env(env, saved)
+    assert env.steps == 0 and torch.equal(env.ids.limb_joints, torch.arange(3))

@@ -16,7 +16,9 @@ Walked: attributes of objects whose class lives in a ``sparsetrav`` module
 (frozen dataclasses — configs — are skipped: they never change), and the dicts,
 lists, tuples and namespaces they hold. Not walked: the backend (it has its own
 :meth:`~sparsetrav.core.sim.SimBackend.state_dict`), MuJoCo objects, the
-plugin registry, and anything from other libraries.
+plugin registry, the attributes in :data:`SKIP_ATTRS` (derived constants such as
+``ids``: entries a state file holds under them are ignored on restore), and
+anything from other libraries.
 """
 
 from __future__ import annotations
@@ -31,7 +33,11 @@ from tensordict import TensorDict
 
 SCALARS = (bool, int, float, complex, str, type(None))
 LEAVES = (torch.Tensor, np.ndarray, torch.Generator, np.random.Generator, TensorDict)
-SKIP_ATTRS = frozenset({"registry", "robot", "model", "backend", "cfg", "env_cfg"})
+#: attributes never walked: the plugin registry, the robot, the model and the backend, the
+#: configs, and constants derived from the model (``ids``: body and joint index sets;
+#: ``observation_layout``: each group's term widths), which a state file need not hold
+SKIP_ATTRS = frozenset({"registry", "robot", "model", "backend", "cfg", "env_cfg", "ids",
+                        "observation_layout"})
 
 
 def _walkable(obj: Any) -> bool:
@@ -69,6 +75,11 @@ def _leaves(root: Any, skip: tuple[Any, ...]) -> dict[str, tuple[Any, str, Any]]
             else:
                 stack.append((sub, value))
     return out
+
+
+def _skipped(path: str) -> bool:
+    """Whether the entry ``path`` lies under an attribute in :data:`SKIP_ATTRS`."""
+    return any(part in SKIP_ATTRS for part in path.split("."))
 
 
 def _copy(value: Any) -> Any:
@@ -127,7 +138,9 @@ def restore_env(env: Any, snapshot: dict[str, Any]) -> None:
     """
     env.backend.load_state_dict(snapshot["backend"])
     leaves = _leaves(env, skip=(env.backend,))
-    saved = snapshot["objects"]
+    # Entries under a skipped attribute (a state file written while ``ids`` was walked)
+    # are constants of the build, not state: nothing to restore.
+    saved = {k: v for k, v in snapshot["objects"].items() if not _skipped(k)}
     # An entry that is None on one side only is an optional field one version has and
     # the other lacks, unset (e.g. a per-env state its setting leaves off): there is
     # nothing to restore, so a state file written before (or after) it still fits.
