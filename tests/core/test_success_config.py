@@ -47,13 +47,14 @@ def _always(env) -> torch.Tensor:
 
 
 def test_a_replaced_rule_is_paid_and_ends_the_episode():
+    from sparsetrav.core.config import apply_overrides
     from sparsetrav.core.env import EnvConfig, SparsetravEnv
     from sparsetrav.core.env.randomization import DomainRandomizationConfig
     from sparsetrav.tasks.ducking.ducking import DuckingTask
 
-    cfg = DuckingConfig(lidar=False, terrain_variants=2, curriculum_levels=1,
-                        success=SuccessConfig(_always), success_bonus=50.0,
-                        end_on_success=True)
+    cfg = apply_overrides(DuckingConfig(lidar=False, terrain_variants=2, curriculum_levels=1,
+                                        success=SuccessConfig(_always), end_on_success=True),
+                          ["success_bonus=50"])
     env = SparsetravEnv(DuckingTask(cfg), EnvConfig(
         num_envs=2, randomization=DomainRandomizationConfig(enabled=False)))
     _, _, done, extras = env.step(torch.zeros(2, env.num_actions))

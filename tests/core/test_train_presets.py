@@ -26,7 +26,7 @@ def test_each_preset_turns_the_machinery_on(task):
     assert rl["obs_groups"]["actor"] == ["proprio", "command", "privileged"]
     env = make_env(task, 2, [*cfg.env_overrides_for_make_env(), "task.terrain_variants=8"])
     tc, ec = env.task.config, env.env_cfg
-    assert tc.end_on_success and tc.success_bonus > 0 and "success" in env.rewards.names
+    assert tc.end_on_success and tc.rewards["success"].weight > 0 and "success" in env.rewards.names
     assert ec.curriculum.rule == "windowed" and ec.critic_state
     levels = getattr(tc, "terrain_levels", getattr(tc, "curriculum_levels", 0))
     assert levels >= 8

@@ -118,7 +118,7 @@ def test_stagnation_terminates_away_from_the_goal_only(brachiate):
     env, task = brachiate, brachiate.task
     task.goal.goal_xy[:] = env.base_pos[:, :2] + torch.tensor([1.0, 0.0], dtype=torch.float64)
     task.begin(env, torch.arange(2))
-    task.progress.steps_since[:] = round(task.config.stagnation_s / env.dt)
+    task.progress.steps_since[:] = round(task.stagnation_s / env.dt)
     task.bookkeep(env)
     assert task.failures(env)["stagnation"].all() and (paid(env, "stagnation") == 1).all()
     task.goal.goal_xy[:] = env.base_pos[:, :2]
@@ -140,7 +140,7 @@ def test_no_stagnation_after_the_goal_was_reached(brachiate):
     task.bookkeep(env)
     assert task.reached.tolist() == [True, False]
     task.goal.goal_xy[:] += torch.tensor([2.0 * r, 0.0], dtype=torch.float64)  # drifted off
-    task.progress.steps_since[:] = round(task.config.stagnation_s / env.dt) + 1
+    task.progress.steps_since[:] = round(task.stagnation_s / env.dt) + 1
     task.bookkeep(env)
     assert task.failures(env)["stagnation"].tolist() == [False, True]
     assert task.success(env).tolist() == [True, False]
@@ -351,7 +351,7 @@ def test_fall_costs_200_on_the_falling_step_only(make_env, task_cls, cfg_cls):
     assert terms["fall"].weight == -200.0 and not terms["fall"].dt_scaled
     assert (paid(env, "fall") == 0).all()  # standing / hanging: no fall
     qpos = env.backend.qpos.clone()
-    qpos[0, 2] = task.config.fall_height - 0.05  # env 0's base below the fall height
+    qpos[0, 2] = task.fall_height - 0.05  # env 0's base below the fall height
     env.backend.set_state(None, qpos, torch.zeros_like(env.backend.qvel))
     assert paid(env, "fall").tolist() == [1.0, 0.0]
     assert task.failures(env)["fell"].tolist() == [True, False]

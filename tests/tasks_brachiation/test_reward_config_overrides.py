@@ -30,9 +30,9 @@ def test_brachiate_hand_progress_picks_among_the_declared_terms():
     each = list(weights(Brachiate(BrachiateConfig())))
     trailing = list(weights(Brachiate(BrachiateConfig(hand_progress="trailing"))))
     assert each == ["goal_tracking", "progress_base", "progress_hand_l", "progress_hand_r",
-                    "stagnation", "fall"]
+                    "stagnation", "fall", "success"]
     assert trailing == ["goal_tracking", "progress_base", "progress_hand_trailing",
-                        "stagnation", "fall"]
+                        "stagnation", "fall", "success"]
 
 
 def test_unknown_term_names_the_tasks_terms():

@@ -15,9 +15,12 @@ def test_traverse_terms_carry_every_field_of_the_teachers():
     terms = {t.name: t for t in task.reward_terms()}
     for phase, block in task.blocks.items():
         for term in block.reward_terms():
+            if term.name == "success":  # a traverse succeeds as a whole: its own term
+                continue
             mine = terms[f"{phase}_{term.name}"]
             assert (mine.weight, mine.dt_scaled, mine.forfeit_on_failure) == (
                 term.weight, term.dt_scaled, term.forfeit_on_failure), mine.name
+    assert "success" in terms and not any(n.endswith("_success") for n in terms)
 
 
 def test_each_phase_pays_what_its_teacher_pays_on_the_same_states(make_env):

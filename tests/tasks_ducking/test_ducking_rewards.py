@@ -153,7 +153,8 @@ def test_reward_block_is_the_documented_one(fixed_bar_env):
     terms = {t.name: (t.weight, t.dt_scaled) for t in fixed_bar_env.task.reward_terms()}
     assert terms == {"goal_tracking": (10.0, True), "heading": (-0.5, True),
                      "stand_still": (-1.0, True), "overhead_contact": (-5.0, True),
-                     "progress": (3.0, False), "fall": (-200.0, False)}
+                     "progress": (3.0, False), "fall": (-200.0, False),
+                     "success": (0.0, False)}  # the success bonus, 0 (no term) by default
     # The env adds the shared base block in front of them.
     assert fixed_bar_env.rewards.names[0] == "undesired_contact"
 

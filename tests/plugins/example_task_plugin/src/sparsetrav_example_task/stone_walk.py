@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 
 import torch
 
-from sparsetrav.core.env.reward_terms import RewardTermConfig
+from sparsetrav.core.env.reward_terms import RewardTermConfig, success_reward
 from sparsetrav.core.env.success import SuccessConfig
 from sparsetrav.core.env.task import Task, TaskConfig
 from sparsetrav.core.env.term_env import TermEnv
@@ -35,7 +35,8 @@ class StoneWalkConfig(TaskConfig):
     goal_radius: float = 0.3  # planar base distance that counts as reached
     # The reward block as data (core.env.reward_terms): name -> function, weight, flags.
     rewards: dict[str, RewardTermConfig] = field(default_factory=lambda: {
-        "goal_tracking": RewardTermConfig(goal_tracking, 1.0)})
+        "goal_tracking": RewardTermConfig(goal_tracking, 1.0),
+        "success": success_reward()})  # once, as the episode ends a success (0: none)
     # The terminations as data (core.env.terminations): name -> function, params.
     terminations: dict[str, TerminationTermConfig] = field(default_factory=lambda: {
         "base_too_low": TerminationTermConfig(base_too_low, params={"min_height": 0.3})})

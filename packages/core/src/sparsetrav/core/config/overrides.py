@@ -6,7 +6,8 @@ Overrides never mutate the input: frozen and plain dataclasses alike get a new
 tree built with :func:`dataclasses.replace`. A ``dict`` field is entered by its keys
 (``rewards.fall.weight``, see :func:`_set_entry`); a config class may map retired flat
 keys (dotted, relative to the class) to the keys that replace them in a ``ClassVar``
-``override_aliases`` (``{"fall": ("rewards.fall.weight",)}``).
+``override_aliases`` (``{"fall": ("rewards.fall.weight",)}``); a class inherits its bases'
+aliases.
 """
 
 from __future__ import annotations
@@ -66,7 +67,7 @@ def set_path(cfg: Any, key: str, value: Any, prefix: str = "") -> Any:
                               f"section; cannot set {prefix + key!r}",
                               suggestion=_prefixed(prefix, closest(key, all_keys(root))))
         types_ = field_types(type(node))
-        targets = getattr(type(node), "override_aliases", {}).get(".".join(parts[i:]))
+        targets = _aliases(type(node)).get(".".join(parts[i:]))
         if targets:  # a retired key: set the keys it now names
             for target in targets:
                 node = set_path(node, target, value, prefix + at)
@@ -93,6 +94,14 @@ def set_path(cfg: Any, key: str, value: Any, prefix: str = "") -> Any:
             raise ConfigError(prefix + path, str(exc)) from exc
 
     return recurse(cfg, 0, "")
+
+
+def _aliases(cls: type) -> dict[str, tuple[str, ...]]:
+    """The ``override_aliases`` of ``cls`` and its bases (a subclass's own win)."""
+    out: dict[str, tuple[str, ...]] = {}
+    for klass in reversed(cls.__mro__):
+        out.update(vars(klass).get("override_aliases", {}))
+    return out
 
 
 def _set_entry(node: dict, tp: Any, name: str, last: bool, descend, section: str,

@@ -35,7 +35,7 @@ from typing import Any, ClassVar
 
 import torch
 
-from sparsetrav.core.env.rewards import RewardTerm
+from sparsetrav.core.env.rewards import RewardTerm, ended_in_success
 
 TermFn = Callable[..., torch.Tensor]
 
@@ -65,6 +65,13 @@ class RewardTermConfig:
     def __hash__(self) -> int:  # params is a dict: hash what identifies the term
         return hash((self.func, self.weight, self.dt_scaled, self.forfeit_on_failure,
                      tuple(sorted(self.params.items()))))
+
+
+def success_reward(weight: float = 0.0) -> RewardTermConfig:
+    """The terminal success bonus, a task config's ``rewards["success"]``: ``weight`` once,
+    on the step the episode ends as a success (0: no term). ``success_bonus=W`` (the key
+    of saved runs) is ``rewards.success.weight=W``."""
+    return RewardTermConfig(ended_in_success, weight, dt_scaled=False)
 
 
 def term_fn(config: RewardTermConfig) -> TermFn:

@@ -111,8 +111,3 @@ def ended_in_success(env: TermEnv) -> torch.Tensor:
     """(N,) 1.0 on the step an episode ends as a success (``env.ended_in_success``)."""
     return env.ended_in_success.to(torch.float64)
 
-
-def success_terms(config) -> list[RewardTerm]:
-    """The terminal success bonus of a task config (``success_bonus``; no term at 0)."""
-    return [RewardTerm("success", ended_in_success, getattr(config, "success_bonus", 0.0),
-                       dt_scaled=False)]

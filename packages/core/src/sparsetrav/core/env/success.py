@@ -4,7 +4,8 @@
 success now (``env`` a :class:`~sparsetrav.core.env.term_env.TermEnv`, the task's
 episode state as ``env.task``: latched goals, hold timers). The env calls it after the
 step's terminations; an episode that fails now is no success whatever this says. What a
-success pays and whether it ends the episode are the config's ``success_bonus`` and
+success pays is the config's reward term ``rewards["success"]``
+(:func:`~sparsetrav.core.env.reward_terms.success_reward`), whether it ends the episode
 ``end_on_success``; the curriculum and the scorers count it.
 
 Config edits: ``--set task.success.params.<key>=V``; ``func`` is code, set in the task's

@@ -11,12 +11,13 @@ from __future__ import annotations
 
 import abc
 from dataclasses import dataclass, field
+from typing import ClassVar
 
 import torch
 
 from sparsetrav.core.env.balance_assist import BalanceAssistConfig
 from sparsetrav.core.env.observations import ObservationGroupConfig, default_observations
-from sparsetrav.core.env.reward_terms import RewardTermConfig, build_terms
+from sparsetrav.core.env.reward_terms import RewardTermConfig, build_terms, success_reward
 from sparsetrav.core.env.rewards import RewardTerm
 from sparsetrav.core.env.success import SuccessConfig, evaluate_success
 from sparsetrav.core.env.terminations import evaluate_terminations
@@ -25,6 +26,10 @@ from sparsetrav.core.env.terminations import evaluate_terminations
 @dataclass(frozen=True)
 class TaskConfig:
     """Settings every task has; tasks subclass this with their own fields."""
+
+    #: ``success_bonus=W`` (saved runs) is the success term's weight
+    override_aliases: ClassVar[dict[str, tuple[str, ...]]] = {
+        "success_bonus": ("rewards.success.weight",)}
 
     robot: str = "pm01"  # registered robot
     episode_length_s: float = 10.0  # time-out [s]
@@ -42,10 +47,13 @@ class TaskConfig:
         default_factory=default_observations)
     # Fading upright couple on the base for standing tasks (off unless the task turns it on).
     balance_assist: BalanceAssistConfig = field(default_factory=BalanceAssistConfig)
+    # The reward terms, name -> RewardTermConfig (core.env.reward_terms), in the order
+    # logged; a task's own block ends with "success" (success_reward: paid once, on the
+    # step an episode ends as a success; weight 0 = no term).
+    rewards: dict[str, RewardTermConfig] = field(
+        default_factory=lambda: {"success": success_reward()})
     # When an episode counts as a success (core.env.success): func(env, **params) -> (N,) bool.
     success: SuccessConfig = field(default_factory=SuccessConfig)
-    # Paid once, on the step an episode ends as a success (term "success"; 0 = no term).
-    success_bonus: float = 0.0
     # End the episode on the step it first counts as a success: a termination (no
     # bootstrap), counted as a success by the curriculum and the scorers.
     end_on_success: bool = False

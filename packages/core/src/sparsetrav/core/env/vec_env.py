@@ -41,7 +41,7 @@ from sparsetrav.core.env.randomization import (
     apply_startup,
 )
 from sparsetrav.core.env.reward_terms import RewardTermConfig, build_terms
-from sparsetrav.core.env.rewards import RewardManager, success_terms
+from sparsetrav.core.env.rewards import RewardManager
 from sparsetrav.core.env.task import Task
 from sparsetrav.core.env.term_env import TermEnv
 from sparsetrav.core.plugins import Registry, get_registry
@@ -144,9 +144,8 @@ class SparsetravEnv(VecEnv):
         task.setup(self)
         # These three default to device="cpu" (not the scope's device): pass ours.
         self.ended_in_success = torch.zeros(self.num_envs, dtype=torch.bool)
-        self.rewards = RewardManager(build_terms(cfg.rewards) + task.reward_terms()
-                                     + success_terms(task.config), self.num_envs, self.dt,
-                                     device=self.device)
+        self.rewards = RewardManager(build_terms(cfg.rewards) + task.reward_terms(),
+                                     self.num_envs, self.dt, device=self.device)
         self.curriculum = LevelCurriculum(cfg.curriculum, self.num_envs, device=self.device)
         dr = cfg.randomization
         self.disturbances = Disturbances(dr.disturbances, self.num_envs, self.ids.torso, self.gen)

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import types
 from dataclasses import dataclass, field
+from typing import ClassVar
 
 import torch
 
@@ -65,6 +66,10 @@ def fell_event(env: TermEnv) -> torch.Tensor:
 class LadderTaskConfig(TaskConfig):
     """Fields of every ladder task (lengths in m, times in s)."""
 
+    #: ``fall_height=V`` (saved runs) is the ``fell`` termination's height
+    override_aliases: ClassVar[dict[str, tuple[str, ...]]] = {
+        "fall_height": ("terminations.fell.params.height",)}
+
     # The student sees the 35 upper rows of the decimated grid (36 x 35, paper).
     lidar_overrides: tuple[str, ...] = ("scan.keep_top_elevations=35",)
     ladder: LadderConfig = field(default_factory=LadderConfig)
@@ -80,15 +85,16 @@ class LadderTaskConfig(TaskConfig):
     opening admits a 6 cm circle)."""
     progress_step_m: float = 0.02
     """Closest-approach step that earns +1 in progress terms (paper: 2 cm) [m]."""
-    fall_height: float = 0.45
-    """Base below this height counts as fallen [m]."""
 
     def __post_init__(self) -> None:
         name = type(self).__name__
-        for f in ("episode_length_s", "action_scale", "grasp_radius", "progress_step_m",
-                  "fall_height"):
+        for f in ("episode_length_s", "action_scale", "grasp_radius", "progress_step_m"):
             if not getattr(self, f) > 0:
                 raise ValueError(f"{name}.{f}={getattr(self, f)!r}: must be > 0")
+        fell = getattr(self, "terminations", {}).get("fell")
+        if fell is None or not fell.params.get("height", 0.0) > 0:
+            raise ValueError(f"{name}.terminations.fell: a ladder task needs a 'fell' "
+                             "termination with params.height > 0 [m] (the fall penalty reads it)")
         for f in ("terrain_variants", "terrain_levels"):
             if getattr(self, f) < 1:
                 raise ValueError(f"{name}.{f}={getattr(self, f)}: need >= 1")
@@ -297,5 +303,10 @@ class LadderTask(Task):
         x, y = env.base_pos[:, 0], env.base_pos[:, 1]
         return (x < box[:, 0]) | (x > box[:, 1]) | (y < box[:, 2]) | (y > box[:, 3])
 
+    @property
+    def fall_height(self) -> float:
+        """[m] base below this counts as fallen: the ``fell`` termination's ``height``."""
+        return self.config.terminations["fell"].params["height"]
+
     def fell(self, env) -> torch.Tensor:
-        return env.base_pos[:, 2] < self.config.fall_height
+        return env.base_pos[:, 2] < self.fall_height

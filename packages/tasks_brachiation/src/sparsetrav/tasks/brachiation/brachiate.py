@@ -80,7 +80,7 @@ from typing import ClassVar
 
 import torch
 
-from sparsetrav.core.env.reward_terms import RewardTermConfig, weight_aliases
+from sparsetrav.core.env.reward_terms import RewardTermConfig, success_reward, weight_aliases
 from sparsetrav.core.env.success import SuccessConfig
 from sparsetrav.core.env.term_env import TermEnv
 from sparsetrav.core.env.terminations import TerminationTermConfig
@@ -139,14 +139,17 @@ def brachiate_rewards() -> dict[str, RewardTermConfig]:
         "stagnation": RewardTermConfig(stagnation, -200.0, dt_scaled=False),
         # Per event, on the step the robot drops off (our addition, module docstring).
         "fall": RewardTermConfig(dropped_event, -400.0, dt_scaled=False),
+        "success": success_reward(),  # once, as the episode ends a success (0: none)
     }
 
 
 @dataclass(frozen=True)
 class BrachiateConfig(LadderTaskConfig):
     #: the flat weight keys of saved run configs: ``fall=W`` is ``rewards.fall.weight=W``
-    override_aliases: ClassVar[dict[str, tuple[str, ...]]] = weight_aliases(
-        brachiate_rewards(), progress=PROGRESS_TERMS)
+    #: ``stagnation_s=V`` is the ``stagnation`` termination's seconds
+    override_aliases: ClassVar[dict[str, tuple[str, ...]]] = {
+        **weight_aliases(brachiate_rewards(), progress=PROGRESS_TERMS),
+        "stagnation_s": ("terminations.stagnation.params.seconds",)}
 
     episode_length_s: float = 10.0
     ladder: LadderConfig = field(default_factory=lambda: BRACHIATION_LADDER)
@@ -156,7 +159,6 @@ class BrachiateConfig(LadderTaskConfig):
     """d² scale of the goal-tracking kernel [m²] (paper: 0.3)."""
     goal_curriculum: bool = True
     """Goal bars farther along the ladder as the curriculum level rises (False: any bar)."""
-    stagnation_s: float = 3.0
     progress_both_hooks: bool = False
     """Progress pays only while both hooks are at a bar (False: while either is), so the
     approach of a swing counts once it ends on a bar (module docstring, "Free lunch")."""
@@ -164,7 +166,6 @@ class BrachiateConfig(LadderTaskConfig):
     """"each": progress_hand_l and progress_hand_r pay each hook's approach to the goal
     bar; "trailing": one term, progress_hand_trailing, pays the approach of the hook
     farther from it (module docstring, "Free lunch")."""
-    """Episode ends if no progress step is gained for this long away from the goal [s]."""
     start_modes: dict[str, float] = field(default_factory=lambda: dict(DEFAULT_START_MODES))
     """Relative weight of each start mode (:mod:`~sparsetrav.tasks.brachiation.start_modes`):
     "bar0" hangs from the first bar, "mid_ladder" from a bar drawn along the ladder,
@@ -175,7 +176,8 @@ class BrachiateConfig(LadderTaskConfig):
     paid (:data:`HAND_TERMS`); ``rewards.<name>.weight=0`` drops a term."""
     terminations: dict[str, TerminationTermConfig] = field(
         default_factory=brachiate_terminations)
-    """``fell`` (the drop), ``stagnation`` (``tasks.brachiation.terminations``)."""
+    """``fell`` (the drop), ``stagnation`` (``tasks.brachiation.terminations``: no progress
+    step for ``params.seconds`` away from the goal ends the episode)."""
     success: SuccessConfig = field(default_factory=lambda: SuccessConfig(goal_reached))
     """The goal reached while hanging, latched (``tasks.brachiation.success``)."""
 
@@ -185,9 +187,13 @@ class BrachiateConfig(LadderTaskConfig):
             raise ValueError(f"BrachiateConfig.hand_progress={self.hand_progress!r}: choose one "
                              f"of {HAND_PROGRESS}")
         check_start_modes(self.start_modes, "BrachiateConfig")
-        for f in ("goal_radius", "goal_tracking_scale", "stagnation_s"):
+        for f in ("goal_radius", "goal_tracking_scale"):
             if not getattr(self, f) > 0:
                 raise ValueError(f"BrachiateConfig.{f}={getattr(self, f)!r}: must be > 0")
+        stag = self.terminations.get("stagnation")
+        if stag is None or not stag.params.get("seconds", 0.0) > 0:
+            raise ValueError("BrachiateConfig.terminations.stagnation: needs params.seconds > 0 "
+                             "[s] (the timer and the critic state read it)")
 
 
 class Brachiate(LadderTask):
@@ -305,15 +311,24 @@ class Brachiate(LadderTask):
         at_bar = self.contacts.hand_at_bar
         holding = at_bar.all(dim=1) if self.config.progress_both_hooks else at_bar.any(dim=1)
         self.progress.update(self.tracked_distance(env), active=holding)
-        idle_s = self.progress.steps_since.double() * env.dt
-        # Once reached, the goal cannot be approached further: hanging on near it after
-        # that is no stagnation (it ended the episode as a failure, erasing the success).
         self.reached |= self.at_goal_hanging(env)
-        self.stagnated = (idle_s > self.config.stagnation_s) & ~self.at_goal(env) & ~self.reached
+        self.stagnated = self.stagnant(env, self.stagnation_s)
+
+    @property
+    def stagnation_s(self) -> float:
+        """[s] the ``stagnation`` termination's ``seconds``."""
+        return self.config.terminations["stagnation"].params["seconds"]
+
+    def stagnant(self, env, seconds: float) -> torch.Tensor:
+        """(N,) no progress step for ``seconds`` while away from the goal, not yet reached.
+        Once reached, the goal cannot be approached further: hanging on near it after that
+        is no stagnation (it ended the episode as a failure, erasing the success)."""
+        idle_s = self.progress.steps_since.double() * env.dt
+        return (idle_s > seconds) & ~self.at_goal(env) & ~self.reached
 
     def critic_state(self, env) -> torch.Tensor:
         """(N, 2): the stagnation timer as a fraction of ``stagnation_s``, goal reached."""
-        idle = self.progress.steps_since.double() * env.dt / self.config.stagnation_s
+        idle = self.progress.steps_since.double() * env.dt / self.stagnation_s
         return torch.stack([idle, self.reached.double()], dim=1)
 
     # -- rewards ----------------------------------------------------------------------
@@ -324,6 +339,10 @@ class Brachiate(LadderTask):
         return {name: term for name, term in self.config.rewards.items() if name not in unpaid}
 
     # -- terminations -------------------------------------------------------------------
-    def dropped(self, env) -> torch.Tensor:
+    def foot_down_off_bar(self) -> torch.Tensor:
+        """(N,) a foot touches something while no hook is at a bar."""
         c = self.contacts
-        return self.fell(env) | (c.foot_contact.any(dim=1) & ~c.hand_at_bar.any(dim=1))
+        return c.foot_contact.any(dim=1) & ~c.hand_at_bar.any(dim=1)
+
+    def dropped(self, env) -> torch.Tensor:
+        return self.fell(env) | self.foot_down_off_bar()

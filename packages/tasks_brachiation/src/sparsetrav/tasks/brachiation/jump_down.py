@@ -77,7 +77,7 @@ import torch
 
 from sparsetrav.core.env import BalanceAssistConfig
 from sparsetrav.core.env.proprio import quat_rotate
-from sparsetrav.core.env.reward_terms import RewardTermConfig, weight_aliases
+from sparsetrav.core.env.reward_terms import RewardTermConfig, success_reward, weight_aliases
 from sparsetrav.core.env.streak import extend_streak
 from sparsetrav.core.env.success import SuccessConfig
 from sparsetrav.core.env.term_env import TermEnv
@@ -161,6 +161,7 @@ def jump_down_rewards() -> dict[str, RewardTermConfig]:
         "out_of_bounds": RewardTermConfig(out_of_bounds, -200.0, dt_scaled=False),
         # Per event, on the step the robot falls (our addition, see the module docstring).
         "fall": RewardTermConfig(fell_event, -200.0, dt_scaled=False),
+        "success": success_reward(),  # once, as the episode ends a success (0: none)
     }
 
 

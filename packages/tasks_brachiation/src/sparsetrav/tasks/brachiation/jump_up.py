@@ -81,7 +81,7 @@ import torch
 
 from sparsetrav.core.env import BalanceAssistConfig
 from sparsetrav.core.env.randomization import perturb_initial_state
-from sparsetrav.core.env.reward_terms import RewardTermConfig, weight_aliases
+from sparsetrav.core.env.reward_terms import RewardTermConfig, success_reward, weight_aliases
 from sparsetrav.core.env.standing_start import StandingStartProbe, settle_standing_start
 from sparsetrav.core.env.streak import extend_streak
 from sparsetrav.core.env.success import SuccessConfig
@@ -145,6 +145,7 @@ def jump_up_rewards() -> dict[str, RewardTermConfig]:
         "hang_bonus": RewardTermConfig(hang_bonus, 5.0),
         # Per event, on the step the robot falls (our addition, see the module docstring).
         "fall": RewardTermConfig(fell_event, -200.0, dt_scaled=False),
+        "success": success_reward(),  # once, as the episode ends a success (0: none)
     }
 
 

@@ -141,12 +141,14 @@ class Traverse(LadderTask):
     def reward_terms(self) -> list[RewardTerm]:
         """Each phase block's declared terms (:meth:`reward_configs` of the block, every
         field as the standalone teacher's), named ``<phase>_<term>``, paid only in that
-        phase and reading that block's state."""
+        phase and reading that block's state; then the traverse's own (its ``success``:
+        the blocks' success terms are not paid, a traverse succeeds only as a whole)."""
         terms = []
         for index, (name, block) in enumerate(self.blocks.items()):
-            terms += build_terms(block.reward_configs(), prefix=f"{name}_",
+            own = {k: v for k, v in block.reward_configs().items() if k != "success"}
+            terms += build_terms(own, prefix=f"{name}_",
                                  wrap=lambda fn, i=index, b=block: self._in_phase(fn, i, b))
-        return terms
+        return terms + build_terms(self.reward_configs())
 
     def _in_phase(self, fn, index: int, block: LadderTask):
         """``fn`` reading ``block`` as its task (``env.term_env(block)``), paid only by envs

@@ -84,7 +84,7 @@ from sparsetrav.core.env.balance_assist import BalanceAssistConfig
 from sparsetrav.core.env.base_rewards import CONTACT_THRESHOLD_N
 from sparsetrav.core.env.proprio import to_yaw_frame
 from sparsetrav.core.env.randomization import perturb_initial_state
-from sparsetrav.core.env.reward_terms import RewardTermConfig
+from sparsetrav.core.env.reward_terms import RewardTermConfig, success_reward
 from sparsetrav.core.env.standing_start import StandingStartProbe, settle_standing_start
 from sparsetrav.core.env.success import SuccessConfig
 from sparsetrav.core.env.task import Task, TaskConfig
@@ -254,6 +254,7 @@ def ducking_rewards() -> dict[str, RewardTermConfig]:
         "overhead_contact": RewardTermConfig(overhead_contact, -5.0),
         "progress": RewardTermConfig(progress, 3.0, dt_scaled=False, forfeit_on_failure=True),
         "fall": RewardTermConfig(fall, -200.0, dt_scaled=False),
+        "success": success_reward(),  # once, as the episode ends a success (0: none)
     }
 
 
