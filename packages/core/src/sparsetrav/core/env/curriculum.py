@@ -4,6 +4,10 @@ The level is what terrains sample at (``TerrainPool.variants_for_levels``): the
 paper raises ladder height for jump-up/-down and bar spacing (up) and width
 (down) for brachiation as the policy succeeds.
 
+The rule is the task's config data (``TaskConfig.curriculum``, ``--set
+task.curriculum.<field>=V``); a run's ``env.curriculum.<field>=V`` changes one field of it.
+What a level sets is the task's own (its terrain's and start's curriculum fields).
+
 Two rules (``CurriculumConfig.rule``):
 
 * ``step``: every finished episode moves its env, ``+step_up`` on a success,

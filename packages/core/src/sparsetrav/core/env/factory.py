@@ -2,7 +2,8 @@
 
 Overrides are routed by their first segment: ``task.*`` to the task's config
 dataclass, ``env.*`` to :class:`EnvConfig` (``env.num_envs``, ``env.sim.nthread``,
-``env.randomization.enabled``, ...).
+``env.randomization.enabled``, ...). The env config starts from the task's curriculum
+rule (``TaskConfig.curriculum``), so ``env.curriculum.*`` changes fields of it.
 """
 
 from __future__ import annotations
@@ -37,7 +38,8 @@ def make_env(task_name: str, num_envs: int | None = None, overrides: Sequence[st
     spec = registry.get("task", task_name)
     task_over, env_over = split_overrides(overrides)
     task_cfg = apply_overrides(spec.default_config(), task_over, prefix="task.")
-    env_cfg = apply_overrides(EnvConfig(), env_over, prefix="env.")
+    # env.curriculum.* refine the task's declared curriculum rule.
+    env_cfg = apply_overrides(EnvConfig(curriculum=task_cfg.curriculum), env_over, prefix="env.")
     if num_envs is not None:
         env_cfg = apply_overrides(env_cfg, [f"num_envs={num_envs}"], prefix="env.")
     return SparsetravEnv(spec.factory(task_cfg), env_cfg, registry=registry)

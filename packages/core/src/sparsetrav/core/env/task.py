@@ -16,6 +16,7 @@ from typing import ClassVar
 import torch
 
 from sparsetrav.core.env.balance_assist import BalanceAssistConfig
+from sparsetrav.core.env.curriculum import CurriculumConfig
 from sparsetrav.core.env.observations import ObservationGroupConfig, default_observations
 from sparsetrav.core.env.reward_terms import RewardTermConfig, build_terms, success_reward
 from sparsetrav.core.env.rewards import RewardTerm
@@ -52,6 +53,10 @@ class TaskConfig:
     # step an episode ends as a success; weight 0 = no term).
     rewards: dict[str, RewardTermConfig] = field(
         default_factory=lambda: {"success": success_reward()})
+    # How each env's curriculum level moves with its episodes' outcomes (core.env.curriculum:
+    # rule, steps, window); what a level sets is the task's own (its terrain's curriculum
+    # fields). env.curriculum.* refines it for one run (make_env starts from this one).
+    curriculum: CurriculumConfig = field(default_factory=CurriculumConfig)
     # When an episode counts as a success (core.env.success): func(env, **params) -> (N,) bool.
     success: SuccessConfig = field(default_factory=SuccessConfig)
     # End the episode on the step it first counts as a success: a termination (no

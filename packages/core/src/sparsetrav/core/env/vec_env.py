@@ -60,7 +60,9 @@ class EnvConfig:
     sim: SimConfig = dataclasses.field(default_factory=SimConfig)
     randomization: DomainRandomizationConfig = dataclasses.field(
         default_factory=DomainRandomizationConfig)
-    curriculum: CurriculumConfig = dataclasses.field(default_factory=CurriculumConfig)
+    # The curriculum rule of this run; None: the task's (TaskConfig.curriculum). make_env
+    # starts from the task's, so env.curriculum.<field>=V changes one field of it.
+    curriculum: CurriculumConfig | None = None
     # The base reward block, name -> term (core.env.base_rewards), in the order logged.
     rewards: dict[str, RewardTermConfig] = dataclasses.field(default_factory=base_reward_block)
     model_extension: str = ""  # a sysid fitted.yaml applied to actuation and model ("" = none)
@@ -93,6 +95,8 @@ class SparsetravEnv(VecEnv):
             self._build(task, cfg, registry)
 
     def _build(self, task: Task, cfg: EnvConfig, registry: Registry | None) -> None:
+        if cfg.curriculum is None:
+            cfg = dataclasses.replace(cfg, curriculum=task.config.curriculum)
         self.env_cfg, self.task = cfg, task
         self.cfg = {"env": dataclasses.asdict(cfg), "task": dataclasses.asdict(task.config)}
         self.registry = registry or get_registry()
