@@ -11,6 +11,8 @@ from __future__ import annotations
 import json
 import pathlib
 
+from sparsetrav.core.figures import write_figure
+
 
 def pct(x: float) -> str:
     return f"{100 * x:.1f}"
@@ -63,10 +65,7 @@ def plot_levels(results: dict, path: pathlib.Path) -> pathlib.Path:
            title=f"{results['task']}: success at fixed levels (95 % CI)")
     ax.grid(alpha=0.3)
     ax.legend()
-    fig.tight_layout()
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
-    return path
+    return write_figure(fig, path, dpi=100)
 
 
 def write_levels_report(results: dict, out: pathlib.Path) -> dict[str, str]:

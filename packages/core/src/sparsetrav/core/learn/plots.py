@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import pathlib
 
+from sparsetrav.core.figures import write_figure
+
 
 def plot_curve(rows: list[dict], path: pathlib.Path, title: str) -> pathlib.Path:
     import matplotlib
@@ -57,11 +59,4 @@ def plot_terms(rows: list[dict], path: pathlib.Path, title: str) -> pathlib.Path
 
 def save_figure(fig, title: str, path: pathlib.Path) -> pathlib.Path:
     """Title, tight layout, write ``path`` at 100 dpi, close the figure; returns ``path``."""
-    import matplotlib.pyplot as plt
-
-    fig.suptitle(title)
-    fig.tight_layout()
-    path = pathlib.Path(path)
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
-    return path
+    return write_figure(fig, path, dpi=100, title=title)

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import pathlib
 
+from sparsetrav.core.figures import write_figure
+
 
 def plot_hold_trace(trace, path: pathlib.Path, title: str,
                     v_nom: float | None = None, v_min: float | None = None) -> pathlib.Path:
@@ -35,13 +37,7 @@ def plot_hold_trace(trace, path: pathlib.Path, title: str,
     axes[3].set_xlabel("time [s]")
     for ax in axes:
         ax.grid(alpha=0.3)
-    fig.suptitle(title)
-    fig.tight_layout()
-    path = pathlib.Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
-    return path
+    return write_figure(fig, path, dpi=100, title=title)
 
 
 __all__ = ["plot_hold_trace"]

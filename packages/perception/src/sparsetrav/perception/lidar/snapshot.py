@@ -18,6 +18,7 @@ from typing import Literal
 import numpy as np
 import torch
 
+from sparsetrav.core.figures import write_figure
 from sparsetrav.core.sim.layout import ModelLayout
 from sparsetrav.perception.lidar.export import valid_points, write_ply
 from sparsetrav.perception.lidar.raycast import LidarConfig, LidarSensor
@@ -162,11 +163,7 @@ def render_png(data: np.ndarray, geom: np.ndarray, stats: dict, names: dict[int,
     ax3.set_zlim(-span / 2, span / 2)
     ax3.view_init(elev=15, azim=-150)
     ax3.legend(loc="upper left", fontsize=8)
-    fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return write_figure(fig, path, dpi=110)
 
 
 def take_snapshot(cfg: SnapshotConfig) -> dict:

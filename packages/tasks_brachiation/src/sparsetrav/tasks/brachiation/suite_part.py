@@ -20,6 +20,7 @@ import torch
 
 from sparsetrav.core.evaluate.parts import Configuration, PartScorer, SuitePart
 from sparsetrav.core.evaluate.report import percent
+from sparsetrav.core.figures import write_figure
 from sparsetrav.tasks.brachiation.scoring import DOWN_HOLD_S, UP_HOLD_S, TraverseScorer
 
 PAPER_HEIGHTS = (1.65, 1.70, 1.75, 1.80, 1.85, 1.90)
@@ -92,10 +93,7 @@ def plot_traverse(rows: list[dict], path: pathlib.Path) -> pathlib.Path:
            title=f"Sim-to-sim traverse, s = {rows[0]['s']:.2f} m")
     ax.grid(alpha=0.3)
     ax.legend()
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return write_figure(fig, path, dpi=120)
 
 
 class TraverseTable(SuitePart):

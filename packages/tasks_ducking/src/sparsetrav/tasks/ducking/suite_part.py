@@ -20,6 +20,7 @@ import torch
 
 from sparsetrav.core.evaluate.parts import Configuration, PartScorer, SuitePart
 from sparsetrav.core.evaluate.report import NOT_APPLICABLE, percent
+from sparsetrav.core.figures import write_figure
 from sparsetrav.tasks.ducking.scoring import DuckingScorer
 
 
@@ -85,10 +86,7 @@ def plot_ducking(rows: list[dict], path: pathlib.Path) -> pathlib.Path:
             ax.text(j, i, text, ha="center", va="center", color="w", fontsize=8)
     ax.set(xlabel="clearance [m]", ylabel="bar diameter [m]", title="Sim-to-sim ducking")
     fig.colorbar(im, ax=ax, label="success [%]")
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return write_figure(fig, path, dpi=120)
 
 
 class DuckingTable(SuitePart):

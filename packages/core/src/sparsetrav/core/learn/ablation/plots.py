@@ -10,6 +10,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
+from sparsetrav.core.figures import write_figure
+
 
 def plot_ablation(result: dict, path: pathlib.Path) -> pathlib.Path:
     rows = result["variants"]
@@ -30,8 +32,4 @@ def plot_ablation(result: dict, path: pathlib.Path) -> pathlib.Path:
     ax_cl.bar(np.arange(len(rows)), probe, color="tab:gray")
     ax_cl.set_xticks(np.arange(len(rows)), labels, rotation=30, ha="right", fontsize=8)
     ax_cl.set_title("centerline probe (x 1e-2)")
-    fig.tight_layout()
-    path = pathlib.Path(path)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return write_figure(fig, path, dpi=110)
