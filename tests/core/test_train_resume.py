@@ -105,3 +105,25 @@ def test_run_folders_started_in_the_same_second_do_not_collide(tmp_path):
 
     folders = [new_run_dir(tmp_path, "distill_traverse") for _ in range(3)]
     assert len(set(folders)) == 3 and all(f.is_dir() for f in folders)
+
+
+def test_weights_only_resume_counts_the_checkpoints_iterations(tmp_path, one_thread,
+                                                               monkeypatch):
+    """A checkpoint copied alone (no curve, no state) into a new run folder: the bar goes
+    on from the checkpoint's iteration, not from 0 of the planned total."""
+    from sparsetrav.core.learn import curve_runner
+
+    cfg = TrainConfig(**{**CONFIG, "iterations": 3})
+    train_teacher(cfg, tmp_path / "first", progress=False)
+    src = next((tmp_path / "first").iterdir())
+    run = tmp_path / "copied"
+    run.mkdir()
+    for name in ("model_2.pt", "config.yaml", "action_space.json"):
+        (run / name).write_bytes((src / name).read_bytes())
+    starts = []
+    real = curve_runner.restart_bar
+    monkeypatch.setattr(curve_runner, "restart_bar",
+                        lambda bar, done: (starts.append(done), real(bar, done)))
+    with pytest.warns(UserWarning, match="not bit-exact"):
+        train_teacher(cfg, resume=run, progress=False, total_iterations=4)
+    assert starts[0] == 3  # iterations 0, 1, 2 are in the checkpoint

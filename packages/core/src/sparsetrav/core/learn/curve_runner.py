@@ -214,7 +214,8 @@ class CurveRunner(OnPolicyRunner):
         # Rows after the checkpoint were logged by iterations that will run again.
         self.logger.rows[:] = [r for r in self.logger.rows if r["iteration"] <= it]
         self.logger.term_rows[:] = [r for r in self.logger.term_rows if r["iteration"] <= it]
-        restart_bar(self.bar, len(self.logger.rows))
+        # A checkpoint copied without its curve (weights only) still counts its iterations.
+        restart_bar(self.bar, max(len(self.logger.rows), it + 1))
         state_path = resume_state_path(checkpoint)
         exact = state_path.exists()
         if exact:
