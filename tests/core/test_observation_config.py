@@ -66,7 +66,8 @@ def test_dropping_terms_and_groups_changes_the_emitted_observations():
 def test_a_task_adds_a_term_and_a_group_in_its_config():
     spec = get_registry().get("task", "ducking")
     cfg = apply_overrides(spec.default_config(), [f[len("task."):] for f in FAST[:2]])
-    groups = add_terms(cfg.observations, "privileged",
+    # The README's edit: the default groups with one term appended to privileged.
+    groups = add_terms(default_observations(), "privileged",
                        base_height=ObservationTermConfig(base_height, mirror=unchanged))
     groups = add_terms(groups, "height", critic_only=True,
                        base=ObservationTermConfig(base_height, mirror=unchanged))

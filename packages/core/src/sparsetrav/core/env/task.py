@@ -100,7 +100,8 @@ class Task(abc.ABC):
     def post_physics(self, env) -> None:
         """After physics, before observations/rewards (e.g. progress bookkeeping)."""
 
-    # -- outputs ------------------------------------------------------------------
+    # -- outputs (read by the default observation terms, core.env.observations; ``env``
+    # there is the step's TermEnv) -------------------------------------------------
     @abc.abstractmethod
     def command(self, env) -> torch.Tensor:
         """(N, C) command the student sees (planar goal, trigger, ...)."""
@@ -158,12 +159,14 @@ class Task(abc.ABC):
     def mirror_observation(self, env, group: str, x: torch.Tensor) -> torch.Tensor:
         """The left/right mirror (y -> -y) of this task's part of observation ``group``.
 
-        ``x`` is (n, D): all of ``command`` and ``aux``, the head of ``privileged`` that
-        :meth:`privileged` returns, the tail of ``critic_state`` that :meth:`critic_state`
-        returns; rows are any batch of observations, not necessarily the env's. The
-        result has the shape of ``x``: the observation the mirrored state would give
-        (``sparsetrav.core.env.mirror``). Symmetry augmentation needs it for every group
-        the env emits; by default there is none.
+        ``x`` is (n, D): the columns of one term of ``group`` whose config names no
+        ``mirror`` (:mod:`~sparsetrav.core.env.observations`; by default all of
+        ``command`` and ``aux``, the head of ``privileged`` that :meth:`privileged`
+        returns, the tail of ``critic_state`` that :meth:`critic_state` returns); rows are
+        any batch of observations, not necessarily the env's. The result has the shape of
+        ``x``: the observation the mirrored state would give
+        (``sparsetrav.core.env.mirror``). Symmetry augmentation needs it for every such
+        term the env emits; by default there is none.
         """
         raise NotImplementedError(
             f"task {self.name!r} has no mirror for observation group {group!r}: symmetry "
