@@ -122,7 +122,8 @@ class Task(abc.ABC):
     def observation_groups(self) -> dict[str, ObservationGroupConfig]:
         """The groups this task emits, as declared in its config's ``observations``
         (:mod:`~sparsetrav.core.env.observations`)."""
-        return dict(getattr(self.config, "observations", None) or default_observations())
+        groups = getattr(self.config, "observations", None)
+        return default_observations() if groups is None else dict(groups)
 
     def reward_configs(self) -> dict[str, RewardTermConfig]:
         """The terms this task pays, as declared in its config's ``rewards``
