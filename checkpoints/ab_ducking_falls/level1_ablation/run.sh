@@ -1,6 +1,6 @@
 #!/bin/bash
 # Which part of the paper's randomization makes the ducking falls-bundle teacher fall at level 1?
-cd /work/main
+cd "$(git rev-parse --show-toplevel)"
 R=checkpoints/ab_ducking_falls/C
 E=".venv/bin/sparsetrav evaluate $R --suite levels --levels 1 --episodes 64 --no-validation"
 D=env.randomization.disturbances
