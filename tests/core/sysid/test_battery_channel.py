@@ -6,6 +6,7 @@ import pathlib
 
 import numpy as np
 import pytest
+import torch
 
 from sparsetrav.core.actuation import BatterySagModel
 from sparsetrav.core.logs import RobotLog
@@ -41,11 +42,12 @@ def test_closed_form_equals_the_model_class(values):
     cfg = ch._config(values)
     model = BatterySagModel(cfg.battery, num_envs=1, joints=joints, dt=cfg.dt)
     model.voltage.fill_(float(log.voltage[0]))
+    load = torch.from_numpy(ch._load_of(cfg, values).reshape(log.t.size, cfg.substeps))
     want = []
     for k in range(log.t.size):
         want.append(float(model.voltage[0]))
         for i in range(cfg.substeps):
-            model.step(ch._load[k, i].expand(1))
+            model.step(load[k, i].expand(1))
     np.testing.assert_allclose(got, np.array(want) - log.voltage, atol=1e-9)
     if values:  # each effect moves the prediction on this load
         assert np.abs(got - ch.residuals([{}])[0]).max() > 0.05

@@ -22,6 +22,7 @@ from sparsetrav.core.logs import read_log
 from sparsetrav.core.sysid.analyze import analyze_log, baseline_of, build_channels
 from sparsetrav.core.sysid.channels import BatteryChannel
 from sparsetrav.core.sysid.finder import find_effects
+from sparsetrav.core.sysid.joint_effects import parent_name
 from sparsetrav.core.sysid.library import load_library
 
 sys.path.insert(0, str(Path(__file__).parent))
@@ -35,7 +36,7 @@ HAS_LIDAR = any(e.channel == "lidar" for e in LIBRARY.values())
 def _within(effect: str, fitted: dict, intervals: dict, truth: dict) -> list[str]:
     """Parameters off the truth by more than max(3 interval widths, 15 % of its departure)."""
     bad = []
-    for p in LIBRARY[effect].params:
+    for p in LIBRARY[parent_name(effect)].params:
         if p.name not in truth:
             continue
         lo, hi = intervals[p.name]
@@ -49,7 +50,7 @@ def check_case(name: str, summary: dict) -> None:
     case = CASES[name]
     named = [e["name"] for e in summary["effects"]]
     if case.expect is None:
-        wrong = [n for n in named if LIBRARY[n].channel in case.channels]
+        wrong = [n for n in named if LIBRARY[parent_name(n)].channel in case.channels]
         assert not wrong, f"{name}: out-of-library truth misnamed {wrong}"
         flagged = {u["channel"] for u in summary["unexplained"]}
         assert set(case.channels) <= flagged, f"{name}: not flagged ({summary['unexplained']})"

@@ -2,11 +2,11 @@
 
 Each case: the generator's ``Hidden`` fields, whether the log has lidar frames,
 and the library names (with the parameter values that the truth corresponds to)
-the finder must give; ``None`` names = nothing may be named on those channels
-(out-of-library effects: flagged instead). ``supported`` is False where the
-library cannot express the truth yet (issue 22: per-joint parameters, sub-step
-latency, lidar latency as a time, mount translation, beam divergence): those
-tests are strict xfails, so they turn into failures to remove once it can.
+the finder must give (per-joint effects as ``<effect>@<joint>``); ``None`` names =
+nothing may be named on those channels (out-of-library effects: flagged instead).
+``supported`` is False where the finder cannot name the truth yet (issue 22: lidar
+latency as a time, mount rotation and translation told apart, the beam cone):
+those tests are strict xfails, so they turn into failures to remove once it can.
 """
 
 from __future__ import annotations
@@ -46,14 +46,18 @@ CASES: dict[str, Case] = {
         "J20_SHOULDER_YAW_R", "J21_ELBOW_PITCH_R", "J22_ELBOW_YAW_R", "J23_HEAD_YAW")}}},
         {"torque_bias": {"bias": 1.0}}),
     "knee_torque_scale": Case({"drive": {"scale": {"J03_KNEE_PITCH_L": 0.85}}},
-                              {"torque_scale": {"scale": 0.85}}, supported=False,
-                              note="one knee: needs per-joint torque scale"),
+                              {"torque_scale@J03_KNEE_PITCH_L": {"scale": 0.85}}),
+    "hip_kp_scale": Case({"drive": {"kp_scale": {"J06_HIP_PITCH_R": 0.8}}},
+                         {"pd_gain_mismatch@J06_HIP_PITCH_R": {"kp_scale": 0.8}}),
     "friction_two_joints": Case({"friction": {"J16_ELBOW_PITCH_L": (1.5, 0.3),
                                               "J03_KNEE_PITCH_L": (1.5, 0.3)}},
-                                {"joint_friction": {"coulomb": 1.5, "viscous": 0.3}},
-                                supported=False, note="two joints: needs per-joint friction"),
-    "latency_30ms": Case({"drive": {"latency_s": 0.03}}, {"actuation_delay": {"steps": 1.5}},
-                         supported=False, note="1.5 control steps: needs sub-step delay"),
+                                {"joint_friction@J16_ELBOW_PITCH_L": {"coulomb": 1.5,
+                                                                      "viscous": 0.3},
+                                 "joint_friction@J03_KNEE_PITCH_L": {"coulomb": 1.5,
+                                                                     "viscous": 0.3}}),
+    # 30 ms = 2 control steps less 2 physics substeps of 5 ms.
+    "latency_30ms": Case({"drive": {"latency_s": 0.03}},
+                         {"actuation_delay": {"steps": 2}, "actuation_delay_early": {"early": 2}}),
     "backlash": Case({"drive": {"backlash": {"J13_SHOULDER_PITCH_L": 0.02,
                                              "J18_SHOULDER_PITCH_R": 0.02,
                                              "J16_ELBOW_PITCH_L": 0.02,

@@ -19,6 +19,27 @@ from indepgen.cone_lidar import ConeLidar
 from indepgen.generate import Hidden, generate
 
 
+def params_within(expect: dict | None, effects: list[dict]) -> list[bool]:
+    """Per named effect that the case hid: its parameters within max(3 interval widths,
+    15 % of the truth's departure from neutral) (the tests' rule)."""
+    from sparsetrav.core.sysid.joint_effects import parent_name
+    from sparsetrav.core.sysid.library import load_library
+
+    library, out = load_library(), []
+    for e in effects:
+        truth = (expect or {}).get(e["name"])
+        if truth is None:
+            continue
+        ok = True
+        for p in library[parent_name(e["name"])].params:
+            if p.name in truth:
+                lo, hi = e["intervals"][p.name]
+                tol = max(3 * (hi - lo), 0.15 * abs(truth[p.name] - p.neutral))
+                ok &= abs(e["params"][p.name] - truth[p.name]) <= tol + 1e-9
+        out.append(bool(ok))
+    return out
+
+
 def run(out: pathlib.Path, name: str, seed: int) -> dict:
     from sparsetrav.core.sysid.analyze import analyze_log
 
@@ -32,11 +53,12 @@ def run(out: pathlib.Path, name: str, seed: int) -> dict:
     named = [e["name"] for e in a.summary["effects"]]
     expect = case.expect
     first_ok = (named == [] if expect == {} else
-                (not [n for n in named if n in ("torque_scale", "torque_bias",
-                                                "pd_gain_mismatch", "actuation_delay",
-                                                "thermal_derating")]
+                (not [n for n in named if n.split("@")[0] in (
+                    "torque_scale", "torque_bias", "pd_gain_mismatch", "actuation_delay",
+                    "thermal_derating")]
                  if expect is None else bool(named) and named[0] in expect))
     return {"case": name, "seed": seed, "named": named, "first_right": first_ok,
+            "params_within": params_within(expect, a.summary["effects"]),
             "params": [e["params"] for e in a.summary["effects"]],
             "withdrawn": [w.effect.name for w in a.result.withdrawn],
             "flagged": [(u["channel"], u["where"]["joints"]) for u in a.summary["unexplained"]],

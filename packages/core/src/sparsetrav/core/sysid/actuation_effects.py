@@ -1,9 +1,9 @@
 """The actuation-side effect library (registered by sparsetrav-core through ``register_effects``).
 
 Each effect writes into the actuation pipeline's own params dataclasses (or
-MuJoCo's joint friction fields), scalar over all joints: one parameter per
-physical quantity keeps the penalised fit honest on short logs; per-joint
-structure that remains is what the "unexplained" report is for.
+MuJoCo's joint friction fields), scalar over all joints. Effects with
+``extra["per_joint"]`` / ``extra["per_joint_model"]`` also come as one effect per
+joint (:mod:`.joint_effects`); the finder's held-out test picks scalar or per joint.
 """
 
 from __future__ import annotations
@@ -83,27 +83,42 @@ ACTUATION_EFFECTS: tuple[Effect, ...] = (
            "hot windings deliver less torque: tau x (1 - k I) on the thermal joints",
            (EffectParam("derating", 0.0, 0.0, 0.6, resolution=0.02),), apply_actuation=_thermal),
     Effect("torque_scale", "actuator", "delivered torque scaled (torque-constant error)",
-           (EffectParam("scale", 1.0, 0.5, 1.5, resolution=0.01),), apply_actuation=_scale),
+           (EffectParam("scale", 1.0, 0.5, 1.5, resolution=0.01),), apply_actuation=_scale,
+           extra={"per_joint": {"scale": ("offsets", "torque_scale", "mul")}}),
     Effect("torque_bias", "actuator", "constant torque offset on every joint",
-           (EffectParam("bias", 0.0, -5.0, 5.0, "N·m", resolution=0.1),), apply_actuation=_bias),
+           (EffectParam("bias", 0.0, -5.0, 5.0, "N·m", resolution=0.1),), apply_actuation=_bias,
+           extra={"per_joint": {"bias": ("offsets", "torque_bias", "add")}}),
     Effect("motor_zero_offset", "dynamics", "encoder zero off: the drive sees q + delta",
            # Secant steps of a resolution: the joints' own Coulomb friction (0.8 N·m on
            # the PM-01) sticks small perturbations, so a tiny step sees too little.
            (EffectParam("offset", 0.0, -0.1, 0.1, "rad", resolution=0.005, fd_step=0.005),),
            apply_actuation=_zero,
            # The true position is the measured one less the offset (dynamics windows).
+           # Not per joint: one arm joint's offset took up the mass / armature misfit of
+           # independent null logs (2 of 7 named, 0.013-0.04 rad).
            extra={"state_offset": "offset"}),
     Effect("joint_friction", "dynamics", "joint Coulomb + viscous friction (MuJoCo dof fields)",
            (EffectParam("coulomb", 0.0, 0.0, 10.0, "N·m", resolution=0.1, fd_step=0.1),
             EffectParam("viscous", 0.0, 0.0, 5.0, "N·m·s/rad", resolution=0.05, fd_step=0.05)),
            apply_model=_friction,
            # What it writes: the dynamics channel carries these per simulation.
-           extra={"model_fields": ("dof_frictionloss", "dof_damping")}),
+           extra={"model_fields": ("dof_frictionloss", "dof_damping"), "per_joint_model": True}),
     Effect("actuation_delay", "actuator", "targets reach the drives whole control steps late",
            (EffectParam("steps", 0, 0, 6, "control steps", integer=True, resolution=1),),
            apply_actuation=_delay),
+    # The part of a latency below a control step (physics substeps): the logged effort
+    # (the step's first substep) shows only whole steps, ceil(latency / control_dt); the
+    # substeps in which the delayed target already holds show in the dynamics windows and
+    # the battery load. Replay only: the delay model counts whole control steps.
+    Effect("actuation_delay_early", "dynamics",
+           "the delayed targets arrive this many physics substeps before the control step "
+           "(latency = steps x control_dt - early x dt)",
+           (EffectParam("early", 0, 0, 3, "substeps", integer=True, resolution=1),),
+           extra={"early_substeps": "early", "replay_only": True}),
     Effect("pd_gain_mismatch", "actuator", "PD stiffness and damping differ from the table",
            (EffectParam("kp_scale", 1.0, 0.5, 1.5, resolution=0.02),
             EffectParam("kd_scale", 1.0, 0.3, 2.0, resolution=0.05)),
-           apply_actuation=_pd),
+           apply_actuation=_pd,
+           extra={"per_joint": {"kp_scale": ("pd", "kp_scale", "mul"),
+                                "kd_scale": ("pd", "kd_scale", "mul")}}),
 )

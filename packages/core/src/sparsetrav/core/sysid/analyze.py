@@ -21,8 +21,9 @@ from sparsetrav.core.config.schema import from_data
 from sparsetrav.core.logs import LogFormatError, RobotLog, read_log
 from sparsetrav.core.sysid.channels import ActuatorChannel, BatteryChannel, Channel
 from sparsetrav.core.sysid.dynamics import DynamicsChannel, dynamics_model
-from sparsetrav.core.sysid.extension import ModelExtension
+from sparsetrav.core.sysid.extension import ModelExtension, replay_only
 from sparsetrav.core.sysid.finder import FinderResult, find_effects, for_structure
+from sparsetrav.core.sysid.joint_effects import joint_of, parent_name, per_joint_effects
 from sparsetrav.core.sysid.library import load_library
 from sparsetrav.core.sysid.unexplained import find_unexplained
 
@@ -99,12 +100,20 @@ def analyze_log(path, topic_map=None, registry=None, seed: int = 0,
     log = read_log(path, topic_map, expected_joints=robot.joint_names)
     _check(log, base)
     library = load_library(registry)
+    library = {**library, **per_joint_effects(library, log.joint_names)}
     channels, notes = build_channels(log, robot, base, joints, library, scene_xml)
     result = find_effects(channels, library, seed=seed)
     return Analysis(log=log, baseline=base, channels=channels, result=result,
                     summary=summarize(result, log), notes=notes,
-                    extension=ModelExtension(tuple((a.effect, a.values)
-                                                   for a in result.accepted)))
+                    extension=extension_of(result))
+
+
+def extension_of(result: FinderResult) -> ModelExtension:
+    """The accepted effects as a model extension; per-joint actuation values, which the
+    actuation params cannot hold, go to its ``replay_only`` part."""
+    apply = tuple((a.effect, a.values) for a in result.accepted if not replay_only(a.effect))
+    rest = tuple((a.effect, a.values) for a in result.accepted if replay_only(a.effect))
+    return ModelExtension(apply, replay_only=rest)
 
 
 def build_channels(log: RobotLog, robot, base: ActuationConfig, joints, library: dict,
@@ -156,7 +165,8 @@ def build_channels(log: RobotLog, robot, base: ActuationConfig, joints, library:
 
 def summarize(result: FinderResult, log: RobotLog) -> dict:
     """The ``summary.json`` object (schema in docs/sysid.md)."""
-    effects = [{"name": a.effect.name, "params": dict(a.values),
+    effects = [{"name": a.effect.name, "effect": parent_name(a.effect.name),
+                "joint": joint_of(a.effect.name) or "all", "params": dict(a.values),
                 "intervals": {k: list(v) for k, v in a.intervals.items()},
                 "heldout_gain": dict(a.heldout_gain)} for a in result.accepted]
     unexplained, channels = [], {}

@@ -13,7 +13,8 @@ blocks) and a joint index (for the "unexplained" report).
 * ``dynamics`` (:mod:`.dynamics`): windows rolled out from measured states.
 
 Optional channel attributes the finder reads: ``depends_on`` (channels whose
-accepted effects are replayed as fixed values), ``gn_iterations`` and
+accepted effects are replayed as fixed values), ``load_from`` (channels whose
+accepted effects feed this one's input: searched again with them fixed), ``gn_iterations`` and
 ``shared_jacobian`` (:func:`.fit.fit_many`), ``structure_residual`` (what the
 structure tests see), ``row_names`` (rows that are not one per joint).
 """
@@ -31,6 +32,7 @@ from sparsetrav.core.actuation import ActuationConfig, ActuationPipeline
 from sparsetrav.core.actuation.thermal import ThermalModel
 from sparsetrav.core.logs import RobotLog
 from sparsetrav.core.sysid.effect import Effect
+from sparsetrav.core.sysid.joint_effects import joint_terms
 
 Values = Mapping[str, Mapping[str, float]]  # effect name -> param -> value
 
@@ -47,19 +49,48 @@ def command_index(log: RobotLog) -> np.ndarray:
     return np.clip(idx, 0, log.cmd_t.size - 1)
 
 
-def substep_torques(log: RobotLog, base: ActuationConfig, joints) -> np.ndarray:
+def latency_substeps(cfg: ActuationConfig, effects: Mapping[str, Effect], values: Values
+                     ) -> int | None:
+    """The drives' latency in physics substeps when ``values`` hold a sub-step part
+    (``extra["early_substeps"]``, :mod:`.actuation_effects`), else None (whole steps:
+    the pipeline's own delay model)."""
+    early = 0
+    for name, params in values.items():
+        key = effects[name].extra.get("early_substeps") if name in effects else None
+        if key is not None:
+            early += round(params.get(key, 0))
+    if not early or cfg.delay.steps == 0:
+        return None
+    return max(cfg.substeps * cfg.delay.steps - early, 0)
+
+
+def delayed_index(k: torch.Tensor, substep: int, latency: torch.Tensor, substeps: int,
+                  ) -> torch.Tensor:
+    """Index of the command in force at physics substep ``substep`` of control step ``k``
+    for a latency of ``latency`` substeps (zero-order hold; the first one before the log)."""
+    return torch.div(substeps * k + substep - latency, substeps, rounding_mode="floor").clamp(0)
+
+
+def substep_torques(log: RobotLog, base: ActuationConfig, joints, latency: int | None = None,
+                    configure=None) -> np.ndarray:
     """(T, substeps, J) |torque| per physics substep, estimated from the log.
 
     The log holds one torque per control step (the first substep's); a target
     step makes that one the largest of its step, so using it for all substeps
     over-predicts battery sag and heating. The within-step change is taken from
-    the baseline pipeline at states interpolated between samples and added to
-    the measured torque, which stays the anchor.
+    the pipeline of ``base`` (``configure(pipeline)`` may write per-env fields) at
+    states interpolated between samples and added to the measured torque, which
+    stays the anchor. ``latency`` (substeps) replaces the config's whole-step delay.
     """
     t, j = log.q.shape
     n = base.substeps
+    if latency is not None:
+        base = dataclasses.replace(base, delay=dataclasses.replace(base.delay, steps=0))
     pipe = ActuationPipeline(base, num_envs=n, joints=joints)
+    if configure is not None:
+        configure(pipe)
     cmd = torch.from_numpy(log.cmd_q[command_index(log)])
+    lag = torch.full((n,), 0 if latency is None else latency, dtype=torch.int64)
     q, qd = np.nan_to_num(log.q), np.nan_to_num(log.qd)
     # Cubic Hermite between samples from q and the measured q̇ at both ends: at a fast
     # target step (a kick) the state curves within the 20 ms, and a straight line put
@@ -79,7 +110,10 @@ def substep_torques(log: RobotLog, base: ActuationConfig, joints) -> np.ndarray:
         qs = torch.from_numpy(col(h00) * q0 + col(h10) * v0 + col(h01) * q1 + col(h11) * v1)
         qds = torch.from_numpy((col(d00) * q0 + col(d10) * v0 + col(d01) * q1
                                 + col(d11) * v1) / dt)
-        pipe.set_targets(cmd[k].expand(n, j))
+        if latency is None:
+            pipe.set_targets(cmd[k].expand(n, j))
+        else:  # env i is substep i: each holds the command in force then
+            pipe.set_targets(cmd[delayed_index(torch.full((n,), k), torch.arange(n), lag, n)])
         tau = pipe.torque(qs, qds).numpy()
         out[k] = np.abs(effort[k][None] + tau - tau[:1])
     return out
@@ -124,20 +158,34 @@ class _ActuationChannel(Channel):
         for key, idx in groups.items():
             yield key, idx, [configs[i] for i in idx]
 
-    @staticmethod
-    def _set_per_env(pipeline: ActuationPipeline, configs: list[ActuationConfig]) -> None:
+    def _set_per_env(self, pipeline: ActuationPipeline, configs: list[ActuationConfig],
+                     values: Sequence[Values] | None = None) -> None:
+        """Write the configs' per-env fields, then the per-joint effects of ``values``
+        (one per config) into their joints' columns (:func:`.joint_effects.joint_terms`)."""
         models = {"pd": pipeline.pd, "offsets": pipeline.offsets, "battery": pipeline.battery,
                   "thermal": pipeline.thermal_model}
+        terms = [joint_terms(self.effects, v) for v in values] if values is not None else []
         for section, field in _PER_ENV:
             column = torch.tensor([getattr(getattr(c, section), field) for c in configs],
                                   dtype=torch.float64)
             model = models[section]
             shape = model.per_env_parameters()[field].shape
-            model.set_parameter(field, column.view(-1, 1) if len(shape) == 2 else column)
+            if len(shape) != 2:
+                model.set_parameter(field, column)
+                continue
+            full = column.view(-1, 1).repeat(1, shape[1])
+            for i, per in enumerate(terms):
+                for sec, fld, combine, j, v in per:
+                    if (sec, fld) == (section, field):
+                        full[i, j] = full[i, j] * v if combine == "mul" else full[i, j] + v
+            model.set_parameter(field, full)
 
 
 class ActuatorChannel(_ActuationChannel):
     name, unit = "actuator", "N·m"
+    # ν = V / V_nom: a fitted V_nom (battery_nominal) moves the torque envelope of the
+    # saturated drives (an independent V_nom log named per-joint shoulder scales without).
+    depends_on = ("battery",)
 
     def __init__(self, log, base, joints, effects):
         super().__init__(log, base, joints, effects)
@@ -151,7 +199,7 @@ class ActuatorChannel(_ActuationChannel):
         self._nu = None
         if log.voltage.size:
             v = np.interp(log.t, log.battery_t, log.voltage)
-            self._nu = torch.from_numpy(v / base.battery.v_nom)
+            self._nu = torch.from_numpy(v)  # volts: ν = V / V_nom of the candidate's battery
         self._thermal = self._replay_thermal(base, joints, substep_torques(log, base, joints))
 
     @staticmethod
@@ -175,14 +223,14 @@ class ActuatorChannel(_ActuationChannel):
         pred = np.zeros((len(candidates), t, j))
         for key, idx, configs in self._grouped(candidates):
             pipe = ActuationPipeline(key, num_envs=len(idx), joints=self.joints)
-            self._set_per_env(pipe, configs)
+            self._set_per_env(pipe, configs, [candidates[i] for i in idx])
             n = len(idx)
             out = np.zeros((n, t, j))
             battery_on = pipe.battery.enabled and self._nu is not None
             for k in range(t):
                 pipe.set_targets(self._cmd[k].expand(n, j))
                 if battery_on:
-                    pipe.battery.nu_prev.fill_(float(self._nu[k]))
+                    pipe.battery.nu_prev.fill_(float(self._nu[k]) / key.battery.v_nom)
                 pipe.thermal_model.state.copy_(self._thermal[k].expand(n, j))
                 out[:, k] = pipe.torque(self._q[k].expand(n, j), self._qd[k].expand(n, j))
             pred[idx] = out
@@ -191,13 +239,32 @@ class ActuatorChannel(_ActuationChannel):
 
 class BatteryChannel(_ActuationChannel):
     name, unit = "battery", "V"
+    # The load comes from the drives: searched first on the baseline load (its V_nom sets
+    # the drives' ν), then again with the effects accepted there (delay, per-joint
+    # torque) as fixed values (finder: ``load_from``).
+    load_from = ("actuator", "dynamics")
 
     def __init__(self, log, base, joints, effects):
         super().__init__(log, base, joints, effects)
         self._v = np.interp(log.t, log.battery_t, log.voltage)
         self.times = log.t.copy()
         self.joint = np.full(log.t.size, -1)
-        self._load = torch.from_numpy(substep_torques(log, base, joints).sum(2))
+        self._loads: dict = {}  # actuation part of a candidate -> (T * substeps,) load
+
+    def _load_of(self, cfg: ActuationConfig, values: Values) -> np.ndarray:
+        """Summed |torque| per substep under the actuation effects in ``values`` (the ones
+        accepted on the channels this one depends on: a delay moves the within-step load)."""
+        terms = tuple(joint_terms(self.effects, values))
+        latency = latency_substeps(cfg, self.effects, values)
+        key = (dataclasses.replace(cfg, battery=self.base.battery), terms, latency)
+        if key not in self._loads:
+            def configure(pipe):
+                if terms:
+                    self._set_per_env(pipe, [key[0]] * pipe.num_envs,
+                                      [values] * pipe.num_envs)
+            self._loads[key] = substep_torques(self.log, key[0], self.joints, latency,
+                                               configure).sum(2).reshape(-1)
+        return self._loads[key]
 
     def measured_of(self, joint: int) -> np.ndarray:
         return self._v
@@ -213,10 +280,10 @@ class BatteryChannel(_ActuationChannel):
         from scipy.signal import lfilter
 
         t, n = self.log.t.size, self.base.substeps
-        load = self._load.numpy().reshape(-1)  # (T * substeps,) in step order
         out = np.zeros((len(candidates), t))
         for b, values in enumerate(candidates):
             cfg = self._config(values)
+            load = self._load_of(cfg, values)  # (T * substeps,) in step order
             p = cfg.battery
             if not p.enabled:
                 out[b] = self._v[0] - self._v

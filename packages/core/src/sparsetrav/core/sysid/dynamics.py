@@ -56,6 +56,7 @@ of all candidates as parallel simulations instead.
 from __future__ import annotations
 
 import copy
+import dataclasses
 from collections.abc import Mapping, Sequence
 
 import mujoco
@@ -74,6 +75,8 @@ from sparsetrav.core.sysid.channels import (
     Values,
     _ActuationChannel,
     command_index,
+    delayed_index,
+    latency_substeps,
     substep_torques,
 )
 from sparsetrav.core.sysid.effect import Effect
@@ -102,7 +105,7 @@ class DynamicsChannel(_ActuationChannel):
     """
 
     name, unit = "dynamics", "rad"
-    depends_on = ("actuator",)
+    depends_on = ("actuator", "battery")
     # Two Gauss-Newton iterations (secant steps of a resolution: see the effects'
     # fd_step), the folds sharing the full-data path until the last (fit.fit_many):
     # a replay pass costs ~40 µs per simulation substep, the bulk of an analysis.
@@ -197,7 +200,8 @@ class DynamicsChannel(_ActuationChannel):
         out = np.zeros((len(candidates), w, steps, 2, self.log.q.shape[1]))
         for key, idx, configs in self._grouped(candidates):
             fields = [self._model_values(candidates[i]) for i in idx]
-            out[idx] = self._rollout(key, configs, fields, start)
+            out[idx] = self._rollout(key, configs, fields, start,
+                                     [candidates[i] for i in idx])
         return out - self._meas[None]
 
     def structure_residual(self, residual: np.ndarray) -> np.ndarray:
@@ -242,13 +246,22 @@ class DynamicsChannel(_ActuationChannel):
                 if not np.array_equal(getattr(model, f), getattr(self.model, f))}
 
     def _rollout(self, key: ActuationConfig, configs: list[ActuationConfig],
-                 fields: list[dict[str, np.ndarray]], start: tuple[float, float]) -> np.ndarray:
+                 fields: list[dict[str, np.ndarray]], start: tuple[float, float],
+                 values: Sequence[Values]) -> np.ndarray:
         """(C, W, L, 2, J) predicted q (as the encoder reads it, q + δ) and q̇."""
         c, w, steps = len(configs), self.starts.size, self.steps
         n, j = c * w, self.log.q.shape[1]
         backend = CpuBackend(self.model, n, self.sim)  # env = candidate * W + window
+        lags = [latency_substeps(cfg, self.effects, v) for cfg, v in zip(configs, values,
+                                                                         strict=True)]
+        substep_lag = any(lag is not None for lag in lags)
+        if substep_lag:  # per-substep targets below (the delay model counts whole steps)
+            whole = key.substeps * key.delay.steps
+            lag = torch.tensor([whole if x is None else x for x in lags for _ in range(w)])
+            key = dataclasses.replace(key, delay=dataclasses.replace(key.delay, steps=0))
         pipe = ActuationPipeline(key, num_envs=n, joints=self.joints)
-        self._set_per_env(pipe, [cfg for cfg in configs for _ in range(w)])
+        self._set_per_env(pipe, [cfg for cfg in configs for _ in range(w)],
+                          [v for v in values for _ in range(w)])
         changed = sorted({f for fv in fields for f in fv})
         for f in changed:
             per_env = backend.model_field(f)
@@ -278,7 +291,14 @@ class DynamicsChannel(_ActuationChannel):
                 pipe.battery.nu_prev.copy_(self._v[k] / key.battery.v_nom)
             if self._thermal is not None:
                 pipe.thermal_model.state.copy_(self._thermal[k])
-            robot.control_step(self._cmd[k], refresh_outputs=False)
+            if substep_lag:
+                for i in range(key.substeps):
+                    pipe.set_targets(self._cmd[delayed_index(k, i, lag, key.substeps)])
+                    tau = pipe.torque(robot.q, robot.qd)
+                    backend.ctrl[:, robot._ctrl] = tau
+                    backend.step(1, refresh=False)
+            else:
+                robot.control_step(self._cmd[k], refresh_outputs=False)
             pred[:, s, 0] = (robot.q + delta).numpy()
             pred[:, s, 1] = robot.qd.numpy()
         return pred.reshape(c, w, steps, 2, j)

@@ -23,6 +23,7 @@ from sparsetrav.core.sysid.fit import (
     folds_of,
     null_gain_quantile,
 )
+from sparsetrav.core.sysid.joint_effects import screened_joints
 from sparsetrav.core.sysid.unexplained import structured
 
 NUM_FOLDS = 4
@@ -32,9 +33,17 @@ PARAM_PENALTY = 0.01  # held-out gain (fraction of MSE) each parameter must pay 
 MIN_GAIN = 0.02  # floor on the accepted gain: below it a name is not worth giving
 BOOTSTRAP_DRAWS = 200
 BLOCK_S = 1.0
-MAX_EFFECTS = 4
+MAX_EFFECTS = 6
+# Per-joint candidates (:mod:`.joint_effects`) are searched on the joints holding most of
+# the channel's current residual: this many per channel and step.
+TOP_JOINTS = {"actuator": 4, "dynamics": 2}
 CONFIDENT_GAIN = 0.9  # a channel left structured keeps its names only above this total gain
 MOVED_SHARE = 0.1  # a row counts as acted on when the fit changes its SSE by this share
+# A name needs held-out gain in this many of the NUM_FOLDS time blocks: a gain from one
+# block is a local replay misfit (an independent null log's single load spike below the
+# battery floor named a -15 V floor shift on one block's 3 %).
+MIN_FOLDS_IMPROVED = 2
+FOLD_SHARE = 0.01  # a block counts as improved when its held-out SSE drops by this share
 
 
 @dataclass
@@ -114,8 +123,12 @@ def find_effects(channels: dict[str, Channel], library: dict[str, Effect],
     """Run the stepwise search over the effects of ``library`` whose channel is present.
 
     Channels that depend on others (the dynamics channel replays the actuation
-    pipeline, so an actuator effect changes its trajectories) are searched after
-    those are settled and their names checked, with their accepted values fixed.
+    pipeline, so an actuator effect changes its trajectories; the drives' ν comes from
+    the battery's V_nom) are searched after those are settled and their names checked,
+    with their accepted values fixed. A channel whose input comes from later ones
+    (``load_from``: the battery load is the drives' torque) is searched again with
+    their names fixed when that input fits it better than the baseline's; its
+    second names replace its first.
     """
     rng = np.random.default_rng(seed)
     states: dict[str, ChannelState] = {}
@@ -125,8 +138,11 @@ def find_effects(channels: dict[str, Channel], library: dict[str, Effect],
                           start_residual=base)
         st.baseline_heldout_sse = float(np.sum(base ** 2))
         states[name] = st
-    first = [n for n, ch in channels.items() if not getattr(ch, "depends_on", ())]
-    stages = [first, [n for n in channels if n not in first]]
+    stages, left = [], list(channels)
+    while left:  # a channel after those it depends on (that the log feeds)
+        ready = [n for n in left if not set(getattr(channels[n], "depends_on", ())) & set(left)]
+        stages.append(ready or left)
+        left = [n for n in left if n not in stages[-1]]
     accepted: list[Accepted] = []
     candidates: list[Candidate] = []
     withdrawn: list[Accepted] = []
@@ -143,6 +159,23 @@ def find_effects(channels: dict[str, Channel], library: dict[str, Effect],
             gone = _withdraw(states[name], accepted)
             withdrawn += gone
             accepted = [a for a in accepted if a not in gone]
+    for name, st in states.items():  # inputs that come from later stages: search again
+        feed = {a.effect.name: dict(a.values) for a in accepted
+                if a.effect.channel in getattr(st.channel, "load_from", ())}
+        fixed = {**{a.effect.name: dict(a.values) for a in accepted
+                    if a.effect.channel in getattr(st.channel, "depends_on", ())}, **feed}
+        start = st.channel.residuals([fixed])[0] if feed else None
+        # Only when the fed input fits better (a 30 ms latency's load: 0.32 -> 0.076 V);
+        # a synthetic delay's start transient made the battery replay worse, not better.
+        if start is None or float(np.sum(start ** 2)) >= float(np.sum(st.baseline_residual ** 2)):
+            continue
+        accepted = [a for a in accepted if a.effect.channel != name]
+        st.effects, st.fit, st.fixed, st.start_residual = [], None, fixed, start
+        _search({name: st}, [e for e in library.values() if e.channel == name], accepted,
+                candidates, rng)
+        gone = _withdraw(st, accepted)
+        withdrawn += gone
+        accepted = [a for a in accepted if a not in gone]
     for st in states.values():  # intervals of the final joint fits
         if st.fit is None:
             continue
@@ -166,8 +199,11 @@ def _search(states: dict[str, ChannelState], pool: list[Effect], accepted: list[
     while len(accepted) < MAX_EFFECTS and pool:
         best = None
         by_channel: dict[str, list[Effect]] = {}
+        screened = {c: _screen(st) for c, st in states.items()}
         for effect in pool:
-            by_channel.setdefault(effect.channel, []).append(effect)
+            j = effect.extra.get("joint_index")
+            if j is None or j in screened[effect.channel]:
+                by_channel.setdefault(effect.channel, []).append(effect)
         for chan, effects in by_channel.items():
             st = states[chan]
             start = st.fit.values if st.fit is not None else None
@@ -196,7 +232,10 @@ def _search(states: dict[str, ChannelState], pool: list[Effect], accepted: list[
                 # Rank by penalised held-out gain; accept above the null threshold and only
                 # when the fitted change is large enough to be more than replay error.
                 score = gain - PARAM_PENALTY * nparams
-                ok = gain > threshold and effect.relevant(fit.values[effect.name])
+                now = _fold_sse(st)
+                better = int(np.sum(fit.fold_sse < (1.0 - FOLD_SHARE) * now))
+                ok = (gain > threshold and effect.relevant(fit.values[effect.name])
+                      and better >= MIN_FOLDS_IMPROVED)
                 if ok and (best is None or score > best[0]):
                     best = (score, effect, fit, gain, threshold)
         step += 1
@@ -211,11 +250,33 @@ def _search(states: dict[str, ChannelState], pool: list[Effect], accepted: list[
                                  threshold))
 
 
+def _fold_sse(st: ChannelState) -> np.ndarray:
+    """(K,) held-out SSE per fold of the current model (the start residual's without one)."""
+    if st.fit is not None:
+        return st.fit.fold_sse
+    k = int(st.folds.max()) + 1
+    return np.bincount(st.folds, weights=st.start_residual ** 2, minlength=k)
+
+
+def _screen(st: ChannelState) -> set[int]:
+    """Joint indices whose per-joint candidates are searched this step (:data:`TOP_JOINTS`)."""
+    log = getattr(st.channel, "log", None)
+    top = TOP_JOINTS.get(st.channel.name, 0)
+    if log is None or not top or log.q.ndim != 2 or not log.q.shape[1]:
+        return set()
+    return screened_joints(st.residual, st.channel.joint, log.q.shape[1], top)
+
+
 def _integer_columns(st: ChannelState, effect: Effect, fit: Fit) -> np.ndarray:
-    """(R, k) residual change of one step of each integer parameter of ``effect`` from its
-    fit: the direction its exhaustive search moved along, for the null threshold (without
-    it an integer effect's null was 0, and a search over 31 floor voltages found 9 % of a
-    null log's battery misfit at a threshold of 0.03)."""
+    """(R, 2k) residual changes along each integer parameter of ``effect``, for the null
+    threshold: one step from its fit, and the whole move from its neutral to the fit.
+
+    Without them an integer effect's null was 0 (a search over 31 floor voltages found
+    9 % of a null log's battery misfit at a threshold of 0.03). The one-step column alone
+    is zero where the residual is flat around the fit (a floor lowered out of reach: an
+    independent null log's one load spike below the floor named a -15 V shift at a null
+    of 0); the move is the direction the exhaustive search actually went.
+    """
     cols = []
     for p in effect.params:
         if not p.integer:
@@ -224,6 +285,10 @@ def _integer_columns(st: ChannelState, effect: Effect, fit: Fit) -> np.ndarray:
         v = values[effect.name][p.name]
         values[effect.name][p.name] = v + 1 if v + 1 <= p.high else v - 1
         cols.append(st.channel.residuals([{**st.fixed, **values}])[0] - fit.residual)
+        if v != p.neutral:
+            values[effect.name][p.name] = p.neutral
+            cols.append(fit.residual - st.channel.residuals([{**st.fixed, **values}])[0])
+    cols = [c for c in cols if np.any(c)]
     return np.stack(cols, axis=1) if cols else np.zeros((fit.residual.size, 0))
 
 

@@ -50,7 +50,8 @@ def oracle_gain(analysis, effects: dict) -> dict[str, float]:
     library = load_library()
     out = {}
     for name, st in analysis.result.states.items():
-        chans = {name, *getattr(st.channel, "depends_on", ())}
+        chans = {name, *getattr(st.channel, "depends_on", ()),
+                 *getattr(st.channel, "load_from", ())}
         mine = {e: v for e, v in effects.items() if library[e].channel in chans}
         if mine:
             r = st.channel.residuals([mine])[0]
