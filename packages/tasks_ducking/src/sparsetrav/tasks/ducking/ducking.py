@@ -39,6 +39,9 @@ base→goal [m]; "rate" terms are per second (× dt), "event" terms are not.
     fall                 episode ends in a fall                                 −200    event
     ===================  =====================================================  ======  =====
 
+    The block also lists gait-shaping terms at weight 0, not paid until a run sets a
+    weight (:mod:`sparsetrav.tasks.ducking.gait`).
+
     "Upper body" is the torso body's kinematic subtree (torso, head, lidar,
     arms, hooks). There is no per-contact geom pair in the batch outputs, so a
     body "touches an obstacle" when its contact force exceeds 1 N and its
@@ -82,6 +85,7 @@ import torch
 
 from sparsetrav.core.env.balance_assist import BalanceAssistConfig
 from sparsetrav.core.env.base_rewards import CONTACT_THRESHOLD_N
+from sparsetrav.core.env.gait_rewards import AirTimeState
 from sparsetrav.core.env.proprio import to_yaw_frame
 from sparsetrav.core.env.randomization import perturb_initial_state
 from sparsetrav.core.env.reward_terms import RewardTermConfig, success_reward
@@ -92,6 +96,7 @@ from sparsetrav.core.env.term_env import TermEnv
 from sparsetrav.core.env.terminations import TerminationTermConfig
 from sparsetrav.core.env.terrain_pool import TerrainPool
 from sparsetrav.core.sim.mirror import ColumnMirror
+from sparsetrav.tasks.ducking.gait import GAIT_TERMS, ducking_gait_rewards
 from sparsetrav.tasks.ducking.height_map import HeightMap, HeightMapConfig, base_yaw
 from sparsetrav.tasks.ducking.success import reached_untouched
 from sparsetrav.tasks.ducking.terminations import (
@@ -254,6 +259,7 @@ def ducking_rewards() -> dict[str, RewardTermConfig]:
         "overhead_contact": RewardTermConfig(overhead_contact, -5.0),
         "progress": RewardTermConfig(progress, 3.0, dt_scaled=False, forfeit_on_failure=True),
         "fall": RewardTermConfig(fall, -200.0, dt_scaled=False),
+        **ducking_gait_rewards(),  # opt-in gait shaping, weight 0 (sparsetrav.tasks.ducking.gait)
         "success": success_reward(),  # once, as the episode ends a success (0: none)
     }
 
@@ -311,6 +317,7 @@ class DuckingTask(Task):
         self.touched = torch.zeros(n, dtype=torch.bool)
         self.reached = torch.zeros(n, dtype=torch.bool)
         self.fell = torch.zeros(n, dtype=torch.bool)
+        self.air_time_state = AirTimeState()  # feet_air_time's per-foot air time
 
     @staticmethod
     def _descends(body: int, ancestor: int, parent: np.ndarray) -> bool:
@@ -360,6 +367,11 @@ class DuckingTask(Task):
         self.progress_steps = steps
         self.touched |= self.overhead_contacts(env).any(dim=1)
         self.reached |= d <= self.config.goal_radius
+
+    def reward_configs(self) -> dict[str, RewardTermConfig]:
+        """The declared block less the opt-in gait terms left at weight 0."""
+        return {name: term for name, term in super().reward_configs().items()
+                if not (name in GAIT_TERMS and term.weight == 0)}
 
     # -- quantities the terms share ------------------------------------------------------------
     def goal_distance(self, env) -> torch.Tensor:
