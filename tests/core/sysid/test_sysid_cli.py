@@ -24,7 +24,8 @@ def test_synth_then_analyze_writes_report_and_schema(tmp_path):
     summary = json.loads((out / "summary.json").read_text())
     assert set(summary) == {"effects", "unexplained", "channels"}
     eff = summary["effects"][0]
-    assert set(eff) == {"name", "params", "intervals", "heldout_gain"}
+    assert set(eff) == {"name", "effect", "joint", "params", "intervals", "heldout_gain"}
+    assert eff["effect"] == "torque_bias" and eff["joint"] == "all"
     assert eff["name"] == "torque_bias" and abs(eff["params"]["bias"] - 1.5) < 0.1
     assert set(summary["channels"]["actuator"]) == {"baseline_rmse", "extended_rmse"}
     for name in ("report.md", "report.html", "fitted.yaml", "actuator.png", "battery.png"):
