@@ -82,7 +82,10 @@ def _gn_step(theta, r, jac, weight, low, high):
     """One bounded Gauss-Newton step on the rows with ``weight`` 1 (0 = held out)."""
     a = jac * weight[:, None]
     lhs = a.T @ jac + 1e-12 * np.eye(len(theta))
-    delta = np.linalg.solve(lhs, a.T @ r)
+    try:
+        delta = np.linalg.solve(lhs, a.T @ r)
+    except np.linalg.LinAlgError:  # exactly collinear columns (met on a backlash log)
+        delta = np.linalg.lstsq(lhs, a.T @ r, rcond=None)[0]
     return np.clip(theta - delta, low, high)
 
 
