@@ -5,7 +5,7 @@ and the library names (with the parameter values that the truth corresponds to)
 the finder must give (per-joint effects as ``<effect>@<joint>``); ``None`` names =
 nothing may be named on those channels (out-of-library effects: flagged instead).
 ``supported`` is False where the finder cannot name the truth yet (issue 22: lidar
-latency as a time, mount rotation and translation told apart, the beam cone):
+latency as a time, the beam cone):
 those tests are strict xfails, so they turn into failures to remove once it can.
 """
 
@@ -71,8 +71,7 @@ CASES: dict[str, Case] = {
     "lidar_mount": Case({"lidar": {"mount_rpy": (1.9 * DEG, 0.0, 0.0),
                                    "mount_xyz": (0.0, 0.019, 0.0)}},
                         {"lidar_mount_miscalibration": {"roll": 1.9 * DEG},
-                         "lidar_mount_offset": {"y": 0.019}}, lidar=True, supported=False,
-                        note="rotation and translation not yet told apart"),
+                         "lidar_mount_offset": {"y": 0.019}}, lidar=True),
     "lidar_beam_cone": Case({"lidar": {"cone_half_angle": 0.46 * DEG}},
                             {"lidar_beam_divergence": {"cone_scale": 0.46 / 0.3125}},
                             lidar=True, supported=False, note="beam cone not yet named"),
