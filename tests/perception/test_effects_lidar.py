@@ -95,9 +95,15 @@ def test_edge_dropout_drops_more_edge_pixels():
     assert dropped(_with("lidar_edge_dropout", drop_prob=0.4)) > dropped(LidarConfig()) + 0.3
 
 
-def test_edge_bleed_mixes_more_and_widens_the_cone():
-    cfg = _with("lidar_edge_bleed", mix_prob=0.4, cone_scale=2.0)
-    assert cfg.noise.cone_angle == pytest.approx(2 * LidarConfig().noise.cone_angle)
+def test_beam_divergence_scales_the_cone_alone():
+    cfg = _with("lidar_beam_divergence", cone_scale=2.0)
+    assert cfg.noise == dataclasses.replace(LidarConfig().noise,
+                                            cone_angle=2 * LidarConfig().noise.cone_angle)
+
+
+def test_edge_bleed_mixes_more_and_keeps_the_cone():
+    cfg = _with("lidar_edge_bleed", mix_prob=0.4)
+    assert cfg.noise.cone_angle == LidarConfig().noise.cone_angle
     assert cfg.noise.edge_mix_prob == pytest.approx(LidarConfig().noise.edge_mix_prob + 0.4)
 
     def mixed(c):  # near-side edge returns pulled towards the far surface (1.0 -> 1.25 m)
@@ -113,10 +119,20 @@ def test_spurious_returns_corrupt_more_returns():
     assert off(_with("lidar_spurious_returns", rate=0.05)) > off(LidarConfig()) + 0.03
 
 
-def test_latency_freezes_more_frames():
+def test_frame_freeze_freezes_more_frames():
     base = float(_run(LidarConfig())[3].double().mean())
-    more = float(_run(_with("lidar_latency", freeze_prob=0.3))[3].double().mean())
+    more = float(_run(_with("lidar_frame_freeze", freeze_prob=0.3))[3].double().mean())
     assert more - base == pytest.approx(0.3, abs=0.04)
+
+
+def test_latency_is_replay_only():
+    """The simulator's lidar casts at the current pose: a frame latency leaves its config
+    as it is and goes to fitted.yaml's replay_only (the replay reads ``frame_delay``)."""
+    from sparsetrav.core.sysid.extension import replay_only
+
+    effect = load_library()["lidar_latency"]
+    assert _with("lidar_latency", delay_s=0.1) == LidarConfig()
+    assert replay_only(effect) and effect.extra["frame_delay"] == "delay_s"
 
 
 def test_mount_miscalibration_rotates_the_rays():

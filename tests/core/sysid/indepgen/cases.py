@@ -4,9 +4,9 @@ Each case: the generator's ``Hidden`` fields, whether the log has lidar frames,
 and the library names (with the parameter values that the truth corresponds to)
 the finder must give (per-joint effects as ``<effect>@<joint>``); ``None`` names =
 nothing may be named on those channels (out-of-library effects: flagged instead).
-``supported`` is False where the finder cannot name the truth yet (issue 22: lidar
-latency as a time, the beam cone):
-those tests are strict xfails, so they turn into failures to remove once it can.
+``supported`` is False where the finder cannot name the truth yet (none since session
+12, which named the lidar latency as a time and the beam cone): such tests are strict
+xfails, so they turn into failures to remove once it can.
 """
 
 from __future__ import annotations
@@ -66,15 +66,15 @@ CASES: dict[str, Case] = {
     "lidar_null": Case({}, {}, lidar=True),
     "lidar_range_bias": Case({"lidar": {"range_bias": 0.035}},
                              {"lidar_range_bias": {"bias": 0.035}}, lidar=True),
-    "lidar_latency": Case({"lidar": {"latency_s": 0.165}}, {"lidar_latency": {}}, lidar=True,
-                          supported=False, note="a frame latency as a time"),
+    "lidar_latency": Case({"lidar": {"latency_s": 0.165}}, {"lidar_latency": {"delay_s": 0.165}},
+                          lidar=True),
     "lidar_mount": Case({"lidar": {"mount_rpy": (1.9 * DEG, 0.0, 0.0),
                                    "mount_xyz": (0.0, 0.019, 0.0)}},
                         {"lidar_mount_miscalibration": {"roll": 1.9 * DEG},
                          "lidar_mount_offset": {"y": 0.019}}, lidar=True),
     "lidar_beam_cone": Case({"lidar": {"cone_half_angle": 0.46 * DEG}},
                             {"lidar_beam_divergence": {"cone_scale": 0.46 / 0.3125}},
-                            lidar=True, supported=False, note="beam cone not yet named"),
+                            lidar=True),
     "battery_and_range_bias": Case({"battery": {"k_sag": 0.05}, "lidar": {"range_bias": 0.035}},
                                    {"battery_sag": {"k_sag_scale": 0.05 / 0.0375},
                                     "lidar_range_bias": {"bias": 0.035}}, lidar=True),

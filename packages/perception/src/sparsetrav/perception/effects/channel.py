@@ -45,15 +45,14 @@ import torch
 from sparsetrav.core.logs import LogFormatError, RobotLog
 from sparsetrav.core.sysid.channels import Channel
 from sparsetrav.core.sysid.effect import Effect
+from sparsetrav.perception.effects.casts import SEED, CandidateCasts
 from sparsetrav.perception.effects.expected import (
     ExpectedStages,
-    Footprint,
     Moments,
     Thresholds,
     freeze_share,
     point_moments,
 )
-from sparsetrav.perception.effects.footprint import FootprintLidar
 from sparsetrav.perception.effects.replay import FrameCaster, gate, quat_to_mat, replay_config
 from sparsetrav.perception.lidar.grid_ops import max_neighbour_gap
 from sparsetrav.perception.lidar.noise_base import CleanModel
@@ -70,8 +69,7 @@ SLOPE_TOLERANCE = 0.2  # share of the local slope the slope over +-LINEAR_SPAN m
 REGISTRATION_RIDGE = 1.0  # m^2/rad^2: keeps frames with few smooth pixels near zero rotation
 MAX_FRAMES = 80  # analysed frames, evenly spread (the benchmark's 60 s log has 600)
 FREEZE_WINDOW_S = 1.0
-SEED = 12345  # the fixed draws every candidate shares (beam dither; range noise: SEED + 1)
-CAST_CACHE = 64  # casts kept (a mounting fit casts ~40 rotations; one is ~1 MB)
+GAP_CACHE = 64  # single-ray statistics at the baseline geometry kept, per stage parameters
 KINDS = ("range_bias", "range_spread", "dropout", "spurious", "edge_dropout", "edge_mixed",
          "geometry_roll", "geometry_pitch", "geometry_yaw",
          "frozen")
@@ -132,7 +130,7 @@ class LidarChannel(Channel):
         live = np.flatnonzero(~self._frozen)
         use = live[np.unique(np.linspace(0, len(live) - 1, min(MAX_FRAMES, len(live)))
                              .round().astype(int))]
-        pos, quat = self._poses(log, log.lidar_t[use])
+        pos, quat, pose_t = self._poses(log, log.lidar_t[use])
         self.directions = torch.as_tensor(ray_directions(scan), dtype=torch.float64)
         self.caster = FrameCaster(scene_model, pos, quat_to_mat(quat), self.directions)
         clean, _ = self.caster.cast(CleanModel(self.directions, len(use)))
@@ -162,8 +160,9 @@ class LidarChannel(Channel):
         self.times = np.concatenate([np.repeat(t_use, k), t_win])
         self.joint = np.concatenate([np.tile(np.arange(k), len(use)), np.full(n_win, k)])
         self._num_frames_all = len(frames)
-        self._casts: OrderedDict[tuple, Footprint] = OrderedDict()
-        self._foot: Footprint | None = None
+        self.casts = CandidateCasts(self.caster, self.directions, self._index, self.gate,
+                                    self.base.noise, pose_t,
+                                    (log.pose_t, log.pose_pos, log.pose_quat))
         self._gaps: OrderedDict = OrderedDict()
         # One fixed normal per pixel: the Gaussian range noise of every candidate.
         z = torch.randn(self._r0.shape, generator=torch.Generator().manual_seed(SEED + 1),
@@ -193,7 +192,7 @@ class LidarChannel(Channel):
         self._scale = floors * np.sqrt(rows / len(use))
 
     @staticmethod
-    def _poses(log: RobotLog, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def _poses(log: RobotLog, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         if log.pose_t.size == 0:
             raise LogFormatError(f"log {log.path}: /lidar/points without /lidar/pose; the "
                                  "replay needs the sensor pose in the scene frame per frame")
@@ -204,13 +203,13 @@ class LidarChannel(Channel):
         if late > 0.05:
             raise LogFormatError(f"log {log.path}: a /lidar/pose is {late:.3f} s from its "
                                  "frame; publish the pose with each frame (within 50 ms)")
-        return log.pose_pos[idx], log.pose_quat[idx]
+        return log.pose_pos[idx], log.pose_quat[idx], log.pose_t[idx]
 
     def _binomial_floors(self) -> np.ndarray:
         """Of the count kinds (:data:`COUNT_KINDS`), the RMS over analysed frames of their
         sampling spread under the baseline model: sqrt(sum p (1 - p)) / n over each frame's
         pixels, p the pixel's expected outcome probability."""
-        m = self._stages.moments(self.base.noise, self._footprint())
+        m = self._stages.moments(self.base.noise, self.casts.footprint())
         inner, edge = self._interior.to(torch.float64), self._edge.to(torch.float64)
         stray = m.valid - m.close
         var = self._per_frame(torch.stack([m.valid * (1 - m.valid) * inner,
@@ -299,68 +298,57 @@ class LidarChannel(Channel):
             cfg = effect.apply_lidar(cfg, effect.check(params))
         return cfg
 
-    def _cast(self, cfg: LidarConfig) -> Footprint:
-        """The single-ray cast of ``cfg``'s rays (beam dither and mounting, through the
-        simulator's own :class:`TrainingNoise`, same dither draws for every candidate),
-        cached."""
-        n = cfg.noise
-        key = (n.cone_angle, n.calib_fixed_rpy, n.calib_fixed_xyz, n.max_range)
-        if key in self._casts:
-            self._casts.move_to_end(key)
-            return self._casts[key]
-        gen = torch.Generator().manual_seed(SEED)
-        noise = TrainingNoise(n, self.directions, self.caster.num_frames, self.gate, gen)
-        foot = Footprint(self.caster.cast(noise)[0][..., 0], self._index, n.max_range)
-        self._casts[key] = foot
-        if len(self._casts) > CAST_CACHE:
-            self._casts.popitem(last=False)
-        return foot
+    def delay(self, values: Mapping[str, Mapping[str, float]]) -> float:
+        """The frame latency [s] of a candidate: the sum of its effects' ``frame_delay``
+        parameters (``lidar_latency``; replay only, the simulator's lidar has none)."""
+        out = 0.0
+        for name, params in values.items():
+            key = self.effects[name].extra.get("frame_delay")
+            if key is not None:
+                out += float(params.get(key, 0.0))
+        return out
 
-    def _footprint(self) -> Footprint:
-        """The fused beam-footprint cast (:class:`FootprintLidar`, fixed draws) at the
-        baseline's mounting and cone; cast on first use."""
-        if self._foot is None:
-            n = self.base.noise
-            gen = torch.Generator().manual_seed(SEED)
-            ids = torch.arange(self.caster.num_frames)
-            model = FootprintLidar(n, self.directions, len(ids), self.gate, gen)
-            dist, geom = self.caster.cast(model)
-            self._foot = Footprint(model.fused(ids, dist, geom)[0], self._index, n.max_range)
-        return self._foot
-
-    def predict(self, cfg: LidarConfig, footprint: bool = True
+    def predict(self, cfg: LidarConfig, footprint: bool = True, delay: float = 0.0
                 ) -> tuple[np.ndarray, np.ndarray]:
-        """(stats (F, K-1), frozen share per window) of the model ``cfg``: the expected
-        per-pixel outcomes of its range stages (:mod:`.expected`) on the beam footprint,
-        moved by the single-ray statistics' change from the baseline's mounting and cone
-        to ``cfg``'s (the module docstring). ``footprint=False``: on the simulator's own
-        single dithered ray instead (what the training model predicts)."""
+        """(stats (F, K-1), frozen share per window) of the model ``cfg`` with frames
+        ``delay`` s older than their stamps: the expected per-pixel outcomes of its range
+        stages (:mod:`.expected`) on the beam footprint at its cone (interpolated between
+        cone grid nodes, :mod:`.casts`), moved by the single-ray statistics' change from
+        the baseline's mounting and stamps to ``cfg``'s mounting and ``delay`` (the module
+        docstring). ``footprint=False``: on the simulator's own single dithered ray
+        instead (what the training model predicts)."""
         noise, base = cfg.noise, self.base.noise
         frozen = self._windowed(freeze_share(noise, self._num_frames_all).numpy())
         if not footprint:
-            return self._stats(self._stages.moments(noise, self._cast(cfg))), frozen
-        home = dataclasses.replace(noise, cone_angle=base.cone_angle,
-                                   calib_fixed_rpy=base.calib_fixed_rpy,
-                                   calib_fixed_xyz=base.calib_fixed_xyz)
-        if home == noise:
-            return self._stats(self._stages.moments(noise, self._footprint())), frozen
-        single = self._stats(self._stages.moments(noise, self._cast(cfg)))
-        return single + self._footprint_gap(home), frozen
+            return self._stats(self._stages.moments(noise, self.casts.single(noise, delay))), \
+                frozen
+        stats = sum(w * self._stats(self._stages.moments(noise, self.casts.footprint(node)))
+                    for node, w in self.casts.nodes(noise.cone_angle, delay))
+        if (noise.calib_fixed_rpy, noise.calib_fixed_xyz) != (base.calib_fixed_rpy,
+                                                              base.calib_fixed_xyz):
+            # The mounting's change through the single ray at the baseline's cone and the
+            # candidate's latency (the cone's and latency's own change are the footprint's).
+            at_cone = dataclasses.replace(noise, cone_angle=base.cone_angle)
+            stats = stats + (self._stats(self._stages.moments(
+                at_cone, self.casts.single(at_cone, delay)))
+                - self._single_home(at_cone, delay))
+        return stats, frozen
 
-    def _footprint_gap(self, home) -> np.ndarray:
-        """Footprint minus single-ray statistics of the stage parameters ``home`` (a
-        noise config at the baseline's mounting and cone), cached: a mounting or cone
-        fit evaluates ~40 candidates with the same stage parameters."""
-        if home in self._gaps:
-            self._gaps.move_to_end(home)
-            return self._gaps[home]
-        gap = (self._stats(self._stages.moments(home, self._footprint()))
-               - self._stats(self._stages.moments(home, self._cast(
-                   dataclasses.replace(self.base, noise=home)))))
-        self._gaps[home] = gap
-        if len(self._gaps) > CAST_CACHE:
+    def _single_home(self, noise, delay: float) -> np.ndarray:
+        """Single-ray statistics of the stage parameters of ``noise`` at the baseline's
+        mounting, frames ``delay`` s late, cached: a mounting fit evaluates ~40 candidates
+        with the same stage parameters."""
+        base = self.base.noise
+        home = dataclasses.replace(noise, calib_fixed_rpy=base.calib_fixed_rpy,
+                                   calib_fixed_xyz=base.calib_fixed_xyz)
+        if (home, delay) in self._gaps:
+            self._gaps.move_to_end((home, delay))
+            return self._gaps[(home, delay)]
+        out = self._stats(self._stages.moments(home, self.casts.single(home, delay)))
+        self._gaps[(home, delay)] = out
+        if len(self._gaps) > GAP_CACHE:
             self._gaps.popitem(last=False)
-        return gap
+        return out
 
     def residuals_of(self, stats: np.ndarray, frozen: np.ndarray) -> np.ndarray:
         """Rows (in noise floors, ordered as :attr:`joint`) of a prediction of
@@ -369,6 +357,7 @@ class LidarChannel(Channel):
         return res / self._scale[self.joint]
 
     def residuals(self, candidates: Sequence[Mapping]) -> np.ndarray:
-        out = [self.residuals_of(*self.predict(self.config(values))) for values in candidates]
+        out = [self.residuals_of(*self.predict(self.config(values), delay=self.delay(values)))
+               for values in candidates]
         return np.stack(out) if out else np.zeros((0, self.times.size))
 

@@ -9,8 +9,9 @@ from __future__ import annotations
 import numpy as np
 
 LIDAR_SEARCHABLE = ("lidar_range_bias", "lidar_range_noise", "lidar_edge_dropout",
-                    "lidar_latency", "lidar_mount_miscalibration", "lidar_spurious_returns",
-                    "lidar_edge_bleed", "lidar_beam_divergence", "lidar_mount_offset")
+                    "lidar_frame_freeze", "lidar_mount_miscalibration", "lidar_spurious_returns",
+                    "lidar_edge_bleed", "lidar_beam_divergence", "lidar_mount_offset",
+                    "lidar_latency")
 
 
 def draw_lidar_effect(name: str, rng: np.random.Generator) -> dict[str, float]:
@@ -22,15 +23,17 @@ def draw_lidar_effect(name: str, rng: np.random.Generator) -> dict[str, float]:
         return {"sigma": rng.uniform(0.015, 0.035)}
     if name == "lidar_edge_dropout":
         return {"drop_prob": rng.uniform(0.2, 0.5)}
-    if name == "lidar_latency":
+    if name == "lidar_frame_freeze":
         return {"freeze_prob": rng.uniform(0.2, 0.4)}
+    if name == "lidar_latency":
+        return {"delay_s": rng.uniform(0.08, 0.2)}
     if name == "lidar_mount_miscalibration":
         return {"roll": sign * rng.uniform(0.01, 0.03), "pitch": rng.uniform(-0.03, 0.03),
                 "yaw": -sign * rng.uniform(0.01, 0.03)}
     if name == "lidar_spurious_returns":
         return {"rate": rng.uniform(0.02, 0.05)}
     if name == "lidar_edge_bleed":
-        return {"mix_prob": rng.uniform(0.25, 0.5), "cone_scale": 1.0}
+        return {"mix_prob": rng.uniform(0.25, 0.5)}
     if name == "lidar_mount_offset":
         return {"x": rng.uniform(-0.02, 0.02), "y": sign * rng.uniform(0.01, 0.025),
                 "z": rng.uniform(-0.02, 0.02)}

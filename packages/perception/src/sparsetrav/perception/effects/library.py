@@ -52,11 +52,11 @@ def _divergence(cfg, v):
 
 
 def _bleed(cfg, v):
-    if v["mix_prob"] == 0.0 and v["cone_scale"] == 1.0:
+    if v["mix_prob"] == 0.0:
         return cfg
     n = cfg.noise
-    mix = min(n.edge_mix_prob + float(v["mix_prob"]), 1.0 - n.edge_drop_prob)
-    return _noise(cfg, edge_mix_prob=mix, cone_angle=n.cone_angle * float(v["cone_scale"]))
+    return _noise(cfg, edge_mix_prob=min(n.edge_mix_prob + float(v["mix_prob"]),
+                                         1.0 - n.edge_drop_prob))
 
 
 def _dropout(cfg, v):
@@ -79,10 +79,18 @@ def _spurious(cfg, v):
     return _noise(cfg, outlier_prob=total, outlier_corrupt_fraction=min(corrupt / total, 1.0))
 
 
-def _latency(cfg, v):
+def _freeze(cfg, v):
     if v["freeze_prob"] == 0.0:
         return cfg
     return _noise(cfg, freeze_prob=min(cfg.noise.freeze_prob + float(v["freeze_prob"]), 1.0))
+
+
+def _latency(cfg, v):
+    """The config as it is: the simulator's lidar casts at the current pose and has no
+    frame latency to write; the replay reads ``delay_s`` (``extra["frame_delay"]``)."""
+    if not isinstance(cfg, LidarConfig):
+        raise TypeError(f"lidar effects apply to a LidarConfig, got {type(cfg).__name__}")
+    return cfg
 
 
 def _mount(cfg, v):
@@ -118,6 +126,10 @@ def _draw(name: str, rng):
 # lidar frames ("synthesize": (out, effects, seed, cfg) -> path) and draws a hidden
 # magnitude ("draw": (name, rng) -> params).
 _EXTRA = {"channel": _channel, "synthesize": _synthesize, "draw": _draw}
+# A frame latency is replayed (frames cast at the poses delay_s before their stamps) and
+# synthesized, but the simulator's lidar cannot carry it: fitted.yaml lists it under
+# replay_only, as the sub-step actuation delay.
+_DELAY_EXTRA = {**_EXTRA, "frame_delay": "delay_s", "replay_only": True}
 
 
 def _prob(name: str, high: float, fd: float = 0.02) -> EffectParam:
@@ -137,11 +149,12 @@ LIDAR_EFFECTS: tuple[Effect, ...] = (
     Effect("lidar_range_noise", CHANNEL, "more range noise than modelled (added in quadrature)",
            (EffectParam("sigma", 0.0, 0.0, 0.05, "m", resolution=0.004, fd_step=0.01),),
            apply_lidar=_sigma, extra=_EXTRA),
-    Effect("lidar_edge_bleed", CHANNEL,
-           "mixed pixels at depth edges: more mixing, wider beam cone",
-           (_prob("mix_prob", 0.6), EffectParam("cone_scale", 1.0, 1.0, 4.0, resolution=0.2,
-                                                fd_step=0.1)), apply_lidar=_bleed, extra=_EXTRA),
-    # The beam cone alone (the sensor's optics): wider or narrower than the declared one.
+    # Mixing alone: the beam cone is lidar_beam_divergence's (with a cone of its own, a
+    # wider cone's fused edges were fitted as mixing, docs/decisions.md).
+    Effect("lidar_edge_bleed", CHANNEL, "mixed pixels at depth edges (more mixing)",
+           (_prob("mix_prob", 0.6),), apply_lidar=_bleed, extra=_EXTRA),
+    # The beam cone (the sensor's optics), wider or narrower than the declared one: the
+    # replay casts the footprint at the candidate's cone (a grid of 0.1, .casts).
     Effect("lidar_beam_divergence", CHANNEL, "the beam cone is wider or narrower than modelled",
            (EffectParam("cone_scale", 1.0, 0.5, 4.0, resolution=0.1, fd_step=0.05),),
            apply_lidar=_divergence, extra=_EXTRA),
@@ -149,8 +162,13 @@ LIDAR_EFFECTS: tuple[Effect, ...] = (
            (_prob("drop_prob", 0.7),), apply_lidar=_dropout, extra=_EXTRA),
     Effect("lidar_spurious_returns", CHANNEL, "plausible but wrong returns (range ~ U(gate))",
            (_prob("rate", 0.1, fd=0.005),), apply_lidar=_spurious, extra=_EXTRA),
-    Effect("lidar_latency", CHANNEL, "frames freeze: the sensor repeats its previous frame",
-           (_prob("freeze_prob", 0.8),), apply_lidar=_latency, extra=_EXTRA),
+    Effect("lidar_frame_freeze", CHANNEL, "frames freeze: the sensor repeats its previous frame",
+           (_prob("freeze_prob", 0.8),), apply_lidar=_freeze, extra=_EXTRA),
+    # A moving sensor's frames taken delay_s before their stamps: residuals that follow
+    # the sensor's velocity, where a mounting error's follow its pose.
+    Effect("lidar_latency", CHANNEL, "frames are older than their stamps (a fixed time lag)",
+           (EffectParam("delay_s", 0.0, -0.3, 0.3, "s", resolution=0.01, fd_step=0.01),),
+           apply_lidar=_latency, extra=_DELAY_EXTRA),
     Effect("lidar_mount_miscalibration", CHANNEL,
            "the sensor is mounted rotated against its nominal frame (fixed roll, pitch, yaw)",
            (_angle("roll"), _angle("pitch"), _angle("yaw")), apply_lidar=_mount, extra=_EXTRA),

@@ -16,6 +16,7 @@ import math
 import mujoco
 import numpy as np
 import torch
+from scipy.spatial.transform import Rotation
 
 from sparsetrav.core.sim.backend import SimConfig
 from sparsetrav.core.sim.cpu import CpuBackend
@@ -81,13 +82,15 @@ class FrameCaster:
     def num_frames(self) -> int:
         return len(self.pos)
 
-    def cast(self, noise) -> tuple[torch.Tensor, torch.Tensor]:
-        """(dist (F, A, E, S) [m], inf = miss; geom (F, A, E, S)) for the noise model's rays."""
+    def cast(self, noise, pose: tuple[torch.Tensor, torch.Tensor] | None = None
+             ) -> tuple[torch.Tensor, torch.Tensor]:
+        """(dist (F, A, E, S) [m], inf = miss; geom (F, A, E, S)) for the noise model's rays,
+        from the frames' poses or from ``pose`` ((F, 3) origins, (F, 3, 3) rotations)."""
         f = self.num_frames
         a, e = self.directions.shape[:2]
         ids = torch.arange(f)
         offset, mount, dirs = noise.rays(ids)
-        pos, rot = self.pos, self.rot
+        pos, rot = (self.pos, self.rot) if pose is None else pose
         if offset is not None:
             pos = pos + torch.matmul(rot, offset[..., None])[..., 0]
         if mount is not None:
@@ -98,6 +101,28 @@ class FrameCaster:
         dist = dist.to(torch.float64).reshape(f, a, e, samples)
         dist = dist.masked_fill(dist < 0, math.inf)
         return dist, geom.to(torch.long).reshape(f, a, e, samples)
+
+
+def poses_at(t_log: np.ndarray, pos: np.ndarray, quat_wxyz: np.ndarray,
+             t: np.ndarray) -> tuple[torch.Tensor, torch.Tensor]:
+    """The logged pose track at times ``t``: (F, 3) origins, (F, 3, 3) world <- sensor.
+
+    Piecewise linear in position and along the relative rotation between successive
+    logged poses (constant rate), continued linearly past the first and last pose. At
+    10 Hz the walks here (periods of 2.3 s and more) are off the chord by under 0.5 mm
+    and 0.02 deg, below the logged pose's own noise (1 mm, 1 mrad).
+    """
+    if len(t_log) < 2:
+        raise ValueError("poses_at: the log has fewer than 2 /lidar/pose messages; a "
+                         "frame latency needs the pose track around each frame")
+    k = np.clip(np.searchsorted(t_log, t) - 1, 0, len(t_log) - 2)
+    s = (t - t_log[k]) / (t_log[k + 1] - t_log[k])
+    p = pos[k] + s[:, None] * (pos[k + 1] - pos[k])
+    rot = Rotation.from_quat(np.asarray(quat_wxyz)[:, [1, 2, 3, 0]])  # scipy: x y z w
+    step = (rot[k].inv() * rot[k + 1]).as_rotvec()
+    r = rot[k] * Rotation.from_rotvec(s[:, None] * step)
+    return (torch.as_tensor(p, dtype=torch.float64),
+            torch.as_tensor(r.as_matrix(), dtype=torch.float64))
 
 
 def gate(r: torch.Tensor, range_gate: tuple[float, float]) -> torch.Tensor:

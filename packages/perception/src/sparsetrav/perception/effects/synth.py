@@ -9,7 +9,8 @@ Truth (:class:`~.footprint.FootprintLidar`): every pixel's footprint is the
 validation model's (16 stratified rays in the beam cone, inverse-square
 fusion), followed by the training model's per-pixel stages at the baseline's
 values with the hidden lidar effects applied (range noise and bias, edge drop
-and mix, outliers, freezes, mounting error); the validation model's own edge
+and mix, outliers, freezes, mounting error; a frame latency casts each frame
+from the pose ``delay_s`` before its stamp); the validation model's own edge
 ramp and spurious draws are off, as the training stages carry those artifacts.
 The baseline the log declares (``lidar`` in ``/sparsetrav/config``) is the
 training model, which the simulator runs with one dithered ray a pixel; the
@@ -101,9 +102,13 @@ class _LidarExtra:
     def __init__(self, effects: Mapping[str, Mapping[str, float]], library, seed: int,
                  cfg: LidarSynthConfig) -> None:
         self.cfg, self.seed = cfg, seed
-        truth = cfg.baseline
+        truth, self.delay = cfg.baseline, 0.0
         for name, params in effects.items():
-            truth = library[name].apply_lidar(truth, library[name].check(params))
+            values = library[name].check(params)
+            truth = library[name].apply_lidar(truth, values)
+            key = library[name].extra.get("frame_delay")
+            if key is not None:  # lidar_latency: frames taken this long before their stamps
+                self.delay += values[key]
         # No per-frame calibration draws (each frame is one env of the cast): the
         # truth's mounting error is the hidden effect's fixed one or none.
         self.truth = replay_config(truth)
@@ -118,10 +123,11 @@ class _LidarExtra:
         period = 1.0 / scan.refresh_rate
         t = np.arange(round(duration_s / period)) * period
         pos, quat = sensor_path(t, cfg)
+        seen_pos, seen_quat = sensor_path(t - self.delay, cfg) if self.delay else (pos, quat)
         dirs = torch.as_tensor(ray_directions(scan), dtype=torch.float64)
         from sparsetrav.perception.effects.replay import quat_to_mat
 
-        caster = FrameCaster(model, pos, quat_to_mat(quat), dirs)
+        caster = FrameCaster(model, seen_pos, quat_to_mat(seen_quat), dirs)
         gen = torch.Generator().manual_seed(self.seed)
         truth = FootprintLidar(self.truth.noise, dirs, len(t), self.truth.range_gate, gen)
         dist, geom = caster.cast(truth)
