@@ -88,3 +88,14 @@ def test_ids_are_no_state_and_a_file_whose_ids_differ_restores():
     env.steps = 4
     restore_env(env, saved)
     assert env.steps == 0 and torch.equal(env.ids.limb_joints, torch.arange(3))
+
+
+def test_a_mirror_built_after_the_save_is_no_state():
+    """Symmetry switched on at a resume builds the env's mirror (index maps) the state
+    file was saved without."""
+    saved = snapshot_env(_Env())
+    env = _Env()
+    env.mirror = _Ids("qpos_ids")
+    env.steps = 2
+    restore_env(env, saved)
+    assert env.steps == 0 and torch.equal(env.mirror.qpos_ids, torch.arange(3))

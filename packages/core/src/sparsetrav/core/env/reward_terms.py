@@ -49,6 +49,8 @@ class RewardTermConfig:
     dt_scaled: bool = True
     forfeit_on_failure: bool = False
     params: dict[str, Any] = field(default_factory=dict)
+    opt_in: bool = False
+    """Listed for runs to switch on: while its weight is 0 the term is not built."""
 
     #: ``task.rewards.<name>=W`` sets this field (the override machinery's shorthand)
     scalar_field: ClassVar[str] = "weight"
@@ -64,7 +66,7 @@ class RewardTermConfig:
 
     def __hash__(self) -> int:  # params is a dict: hash what identifies the term
         return hash((self.func, self.weight, self.dt_scaled, self.forfeit_on_failure,
-                     tuple(sorted(self.params.items()))))
+                     tuple(sorted(self.params.items())), self.opt_in))
 
 
 def success_reward(weight: float = 0.0) -> RewardTermConfig:
@@ -86,9 +88,14 @@ def term_fn(config: RewardTermConfig) -> TermFn:
 def build_terms(terms: Mapping[str, RewardTermConfig], prefix: str = "",
                 wrap: Callable[[TermFn], TermFn] | None = None) -> list[RewardTerm]:
     """The manager's terms of ``terms`` (in order), named ``<prefix><name>``; ``wrap``
-    (optional) maps each bound function to the one the manager calls (a phase mask)."""
+    (optional) maps each bound function to the one the manager calls (a phase mask).
+
+    An ``opt_in`` term at weight 0 is declared but not built (not computed, paid or
+    logged); every other term is built, weight 0 included (the manager skips paying it)."""
     built = []
     for name, config in terms.items():
+        if config.opt_in and config.weight == 0.0:
+            continue
         fn = term_fn(config)
         built.append(RewardTerm(f"{prefix}{name}", wrap(fn) if wrap else fn, float(config.weight),
                                 dt_scaled=config.dt_scaled,

@@ -35,9 +35,11 @@ SCALARS = (bool, int, float, complex, str, type(None))
 LEAVES = (torch.Tensor, np.ndarray, torch.Generator, np.random.Generator, TensorDict)
 #: attributes never walked: the plugin registry, the robot, the model and the backend, the
 #: configs, and constants derived from the model (``ids``: body and joint index sets;
-#: ``observation_layout``: each group's term widths), which a state file need not hold
+#: ``observation_layout``: each group's term widths; ``mirror``: the left/right index maps,
+#: built on first use, so a run that switches symmetry on at a resume has one the file
+#: lacks), which a state file need not hold
 SKIP_ATTRS = frozenset({"registry", "robot", "model", "backend", "cfg", "env_cfg", "ids",
-                        "observation_layout"})
+                        "observation_layout", "mirror"})
 
 
 def _walkable(obj: Any) -> bool:

@@ -96,7 +96,7 @@ from sparsetrav.core.env.term_env import TermEnv
 from sparsetrav.core.env.terminations import TerminationTermConfig
 from sparsetrav.core.env.terrain_pool import TerrainPool
 from sparsetrav.core.sim.mirror import ColumnMirror
-from sparsetrav.tasks.ducking.gait import GAIT_TERMS, ducking_gait_rewards
+from sparsetrav.tasks.ducking.gait import ducking_gait_rewards
 from sparsetrav.tasks.ducking.height_map import HeightMap, HeightMapConfig, base_yaw
 from sparsetrav.tasks.ducking.success import reached_untouched
 from sparsetrav.tasks.ducking.terminations import (
@@ -367,11 +367,6 @@ class DuckingTask(Task):
         self.progress_steps = steps
         self.touched |= self.overhead_contacts(env).any(dim=1)
         self.reached |= d <= self.config.goal_radius
-
-    def reward_configs(self) -> dict[str, RewardTermConfig]:
-        """The declared block less the opt-in gait terms left at weight 0."""
-        return {name: term for name, term in super().reward_configs().items()
-                if not (name in GAIT_TERMS and term.weight == 0)}
 
     # -- quantities the terms share ------------------------------------------------------------
     def goal_distance(self, env) -> torch.Tensor:

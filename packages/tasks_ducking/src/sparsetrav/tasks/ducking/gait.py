@@ -1,8 +1,8 @@
 """The ducking task's opt-in gait-shaping terms: core's gait functions
 (:mod:`sparsetrav.core.env.gait_rewards`) listed in the reward block at weight 0.
 
-A weight-0 term is not paid, computed or logged (the reward manager skips it, and
-:meth:`DuckingTask.reward_configs` leaves these out), so the default block and the
+They are ``opt_in`` terms: at weight 0 one is not built, computed, paid or logged
+(:func:`sparsetrav.core.env.reward_terms.build_terms`), so the default block and the
 committed teachers' per-term sums are unchanged; ``--set task.rewards.<name>.weight=W``
 turns one on (``configs/train/ducking_walk.yaml`` turns on a set).
 
@@ -38,20 +38,22 @@ def far_from_goal(env: TermEnv) -> torch.Tensor:
     return env.task.goal_distance(env) > env.task.config.goal_radius
 
 
+def _off(func, **params) -> RewardTermConfig:
+    """An opt-in rate term at weight 0."""
+    return RewardTermConfig(func, 0.0, params=params, opt_in=True)
+
+
 def ducking_gait_rewards() -> dict[str, RewardTermConfig]:
-    """The gait terms (module docstring), all at weight 0 (off)."""
+    """The gait terms (module docstring), all opt-in at weight 0 (off)."""
     return {
-        "feet_air_time": RewardTermConfig(
-            g.feet_air_time, 0.0, params={"threshold": 0.5, "moving": far_from_goal}),
-        "feet_slip": RewardTermConfig(g.feet_slip, 0.0),
-        "base_orientation": RewardTermConfig(g.base_orientation, 0.0),
-        "base_height": RewardTermConfig(g.base_height, 0.0,
-                                        params={"target": BASE_HEIGHT_TARGET_M}),
-        "single_stance": RewardTermConfig(g.single_stance, 0.0,
-                                          params={"moving": far_from_goal}),
-        "flight": RewardTermConfig(g.flight, 0.0),
+        "feet_air_time": _off(g.feet_air_time, threshold=0.5, moving=far_from_goal),
+        "feet_slip": _off(g.feet_slip),
+        "base_orientation": _off(g.base_orientation),
+        "base_height": _off(g.base_height, target=BASE_HEIGHT_TARGET_M),
+        "single_stance": _off(g.single_stance, moving=far_from_goal),
+        "flight": _off(g.flight),
     }
 
 
-#: the names :func:`ducking_gait_rewards` lists (dropped from the paid block at weight 0)
+#: the names :func:`ducking_gait_rewards` lists (not built while at weight 0)
 GAIT_TERMS = tuple(ducking_gait_rewards())
