@@ -77,6 +77,24 @@ def test_hidden_lidar_effect_is_named(tmp_path, name, seed):
     _check_named(name, truth, result.accepted, 1.0 - st.heldout_sse / st.start_sse, oracle)
 
 
+def test_lidar_latency_replay_is_least_at_the_hidden_delay(tmp_path):
+    """Frames taken 0.12 s before their stamps by the walking sensor: the replay from the
+    poses delay_s earlier (footprint grid nodes of 0.02 s, interpolated between) fits best
+    at the hidden delay, and a fixed mounting rotation cannot stand for it."""
+    channel, _ = _hooks()[2](read_log(_log(tmp_path, {"lidar_latency": {"delay_s": 0.12}}, 4)),
+                             LIBRARY)
+    delays = [0.0, 0.08, 0.12, 0.16]
+    res = channel.residuals([{"lidar_latency": {"delay_s": d}} for d in delays])
+    sse = np.sum(res ** 2, axis=1)
+    assert delays[int(np.argmin(sse))] == 0.12, dict(zip(delays, sse.round(1), strict=True))
+    assert sse[2] < 0.2 * sse[0]
+    # The lag's per-frame rotation follows the angular velocity (mean ~0 over the walk's
+    # periods): the best fixed rotation of a few explains little of it.
+    mounts = [{"lidar_mount_miscalibration": {"roll": 0.0, "pitch": p, "yaw": y}}
+              for p in (-0.01, 0.0, 0.01) for y in (-0.01, 0.0, 0.01)]
+    assert np.sum(channel.residuals(mounts) ** 2, axis=1).min() > 0.5 * sse[0]
+
+
 def test_lidar_null_log_no_effect(tmp_path):
     """No hidden effect, nuisances and the truth's 16-ray footprint on: no lidar name."""
     channel, result = _lidar_search(_log(tmp_path, {}, 31))

@@ -5,15 +5,17 @@ predicted for the candidate model at the same pose. The prediction casts the
 beam footprint (:class:`~.footprint.FootprintLidar`: 16 rays fused per pixel,
 the same draws for every candidate) and takes the expected outcome of the
 candidate's per-pixel range stages on it in closed form (:mod:`.expected`), so
-finite differences see the parameter, not the dice. The footprint is cast
-once, at the baseline's mounting and beam cone; a candidate's other mounting
-rotation or wider cone changes the statistics through the simulator's
-single-ray cast (:class:`TrainingNoise`, 16 times cheaper; a mounting fit
-casts ~40 rotations, an edge-bleed fit ~20 cones): its prediction is the
-footprint's plus the single-ray statistics' change from the baseline geometry
-to its own (exact at the baseline geometry, first order away from it). Without
-the footprint the fits of the edge effects took up the single ray's missing
-one (edge bleed 12-18 % low, docs/sysid.md). Pixel
+finite differences see the parameter, not the dice. The footprint is cast at
+the baseline's mounting, on a grid of beam cones and frame latencies
+(:mod:`.casts`: a candidate's statistics interpolated between the nodes around
+its cone and latency; a latency casts the frames from the logged pose track
+``delay_s`` before their stamps). A candidate's other mounting rotation or
+offset changes the statistics through the simulator's single-ray cast
+(:class:`TrainingNoise`, 16 times cheaper; a mounting fit casts ~40 rotations):
+its prediction is the footprint's plus the single-ray statistics' change from
+the baseline mounting to its own (exact at the baseline mounting, first order
+away from it). Without the footprint the fits of the edge effects took up the
+single ray's missing one (edge bleed 12-18 % low, docs/sysid.md). Pixel
 classes come from a clean cast at the logged pose: interior (an in-gate return,
 no depth edge), edge (the training model's own edge test); only those pixels
 are read.
