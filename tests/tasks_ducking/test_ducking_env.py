@@ -13,14 +13,10 @@ from sparsetrav.core.env import BalanceAssistConfig
 from sparsetrav.core.env.factory import make_env as make_registered_env
 from sparsetrav.core.learn.train_config import TrainConfig
 from sparsetrav.core.plugins import get_registry
-from sparsetrav.tasks.ducking.ducking import (
-    DuckingConfig,
-    DuckingTask,
-    LevelledOverheadBars,
-    pool_levels,
-)
+from sparsetrav.tasks.ducking.ducking import DuckingConfig, DuckingTask
 from sparsetrav.tasks.ducking.height_map import base_yaw
 from sparsetrav.tasks.ducking.terrain import OverheadBarsConfig
+from sparsetrav.tasks.ducking.terrain.levelled import LevelledOverheadBars, pool_levels
 
 
 def test_registered_and_built_by_name():

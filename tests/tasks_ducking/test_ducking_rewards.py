@@ -9,6 +9,7 @@ import torch
 
 from sparsetrav.core.config import apply_overrides
 from sparsetrav.tasks.ducking import ducking as d
+from sparsetrav.tasks.ducking import rewards as r
 from sparsetrav.tasks.ducking.terminations import tilt_angle
 
 F64 = torch.float64
@@ -50,15 +51,15 @@ def test_goal_terms_on_constructed_states(fixed_bar_env):
     task.goal[:] = torch.tensor([[1.0, 0.5], [-1.0, 0.4], [1.0, 0.5], [1.0, 0.5]], dtype=F64)
 
     sigma = 0.3
-    tracking = d.goal_tracking(env, sigma=sigma)
+    tracking = r.goal_tracking(env, sigma=sigma)
     assert math.isclose(tracking[0], 1.0 / (1.0 + 1.25 / sigma), rel_tol=1e-12)
     assert math.isclose(tracking[1], 1.0, rel_tol=1e-12)
 
-    heading = d.heading(env)
+    heading = r.heading(env)
     assert math.isclose(heading[0], math.atan2(0.5, 1.0) - 0.2, rel_tol=1e-9)
     assert heading[1] == 0.0  # at the goal heading is free
 
-    still = d.stand_still(env)
+    still = r.stand_still(env)
     assert still[0] == 0.0  # away from the goal speed is free
     assert math.isclose(still[1], 0.5, rel_tol=1e-12)
 
@@ -87,14 +88,14 @@ def test_progress_counts_whole_2cm_steps_of_closest_approach(fixed_bar_env):
     task.closest[:] = torch.tensor([3.05, 3.0, 2.9, 3.019], dtype=F64)
     task.post_physics(env)
     # 5 cm closer than ever: 2 points, 1 cm carried over; no closer / farther / < 2 cm: 0.
-    assert torch.equal(d.progress(env), torch.tensor([2.0, 0.0, 0.0, 0.0], dtype=F64))
+    assert torch.equal(r.progress(env), torch.tensor([2.0, 0.0, 0.0, 0.0], dtype=F64))
     assert torch.allclose(task.closest, torch.tensor([3.01, 3.0, 2.9, 3.019], dtype=F64))
     task.post_physics(env)  # same state: nothing new
-    assert torch.equal(d.progress(env), torch.zeros(4, dtype=F64))
+    assert torch.equal(r.progress(env), torch.zeros(4, dtype=F64))
     qpos[:, 0] = 0.015  # 1.5 cm closer: env 0 has 2.5 cm of new approach, env 3 3.4 cm
     env.backend.set_state(None, qpos, qvel)
     task.post_physics(env)
-    assert torch.equal(d.progress(env), torch.tensor([1.0, 0.0, 0.0, 1.0], dtype=F64))
+    assert torch.equal(r.progress(env), torch.tensor([1.0, 0.0, 0.0, 1.0], dtype=F64))
     _compute(env)  # an event term: weight per point, no dt
     assert math.isclose(_term(env, "progress")[0], task.config.rewards["progress"].weight,
                         rel_tol=1e-6)
@@ -119,7 +120,7 @@ def test_overhead_contact_counts_the_head_under_a_low_bar(fixed_bar_env):
     contacts = task.overhead_contacts(env)
     touching = [env.backend.layout.body_names[int(b)] for b in task.upper_bodies[contacts[0]]]
     assert touching == ["LINK_HEAD_YAW"]
-    assert torch.equal(d.overhead_contact(env)[:2], torch.tensor([1.0, 0.0], dtype=F64))
+    assert torch.equal(r.overhead_contact(env)[:2], torch.tensor([1.0, 0.0], dtype=F64))
     # The episode is marked touched, which vetoes success even at the goal.
     task.post_physics(env)
     assert task.touched[0] and not task.touched[1]

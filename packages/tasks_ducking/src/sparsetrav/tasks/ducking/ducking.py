@@ -25,7 +25,8 @@ Privileged (N, 3 + 2·nx·ny), teacher and critic only
     Goal in the base yaw frame (2) [m], base height (1) [m, world z], the
     height map flattened (ground channel, then clearance channel); 377 with
     the default map. The env appends its own privileged state after it.
-Rewards (task block; the env adds the shared base block). d = planar distance
+Rewards (task block, :mod:`sparsetrav.tasks.ducking.rewards`; the env adds the shared
+base block). d = planar distance
 base→goal [m]; "rate" terms are per second (× dt), "event" terms are not.
 
     ===================  =====================================================  ======  =====
@@ -75,7 +76,6 @@ Curriculum
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from dataclasses import dataclass, field
 from typing import ClassVar
@@ -88,26 +88,22 @@ from sparsetrav.core.env.base_rewards import CONTACT_THRESHOLD_N
 from sparsetrav.core.env.gait_rewards import AirTimeState
 from sparsetrav.core.env.proprio import to_yaw_frame
 from sparsetrav.core.env.randomization import perturb_initial_state
-from sparsetrav.core.env.reward_terms import RewardTermConfig, success_reward
+from sparsetrav.core.env.reward_terms import RewardTermConfig
 from sparsetrav.core.env.standing_start import StandingStartProbe, settle_standing_start
 from sparsetrav.core.env.success import SuccessConfig
 from sparsetrav.core.env.task import Task, TaskConfig
-from sparsetrav.core.env.term_env import TermEnv
 from sparsetrav.core.env.terminations import TerminationTermConfig
 from sparsetrav.core.env.terrain_pool import TerrainPool
 from sparsetrav.core.sim.mirror import ColumnMirror
-from sparsetrav.tasks.ducking.gait import ducking_gait_rewards
 from sparsetrav.tasks.ducking.height_map import HeightMap, HeightMapConfig, base_yaw
+from sparsetrav.tasks.ducking.rewards import ducking_rewards
 from sparsetrav.tasks.ducking.success import reached_untouched
 from sparsetrav.tasks.ducking.terminations import (
     TERMINATION_ALIASES,
     ducking_terminations,
 )
-from sparsetrav.tasks.ducking.terrain.overhead_bars import (
-    OverheadBarsConfig,
-    OverheadBarsInfo,
-    OverheadBarsTerrain,
-)
+from sparsetrav.tasks.ducking.terrain.levelled import LevelledOverheadBars, pool_levels
+from sparsetrav.tasks.ducking.terrain.overhead_bars import OverheadBarsConfig
 
 PROGRESS_STEP_M = 0.02  # one progress point per 2 cm of closest approach (paper)
 GOAL_MIRROR = ColumnMirror(negate=(1,))  # a goal (x, y) in the base yaw frame: y -> -y
@@ -171,36 +167,6 @@ class DuckingConfig(TaskConfig):
                 raise ValueError(f"DuckingConfig.{name}={getattr(self, name)!r}: must be >= 0")
 
 
-# -- terrain with a curriculum level ------------------------------------------------------
-
-
-class LevelledOverheadBars:
-    """:class:`OverheadBarsTerrain` whose clearance and obstacle count follow a level."""
-
-    def __init__(self, config: OverheadBarsConfig, floor: float = 0.0) -> None:
-        self.config, self.floor = config, floor
-
-    def config_at(self, level: float) -> OverheadBarsConfig:
-        c = self.config
-        lo, hi = c.clearance
-        opened = (self.floor + (1.0 - self.floor) * level) * (hi - lo)
-        n_lo, n_hi = c.count
-        return dataclasses.replace(c, clearance=(hi - opened, hi),
-                                   count=(n_lo, n_lo + round(level * (n_hi - n_lo))))
-
-    def build(self, scene, rng: np.random.Generator, level: float = 1.0) -> OverheadBarsInfo:
-        return OverheadBarsTerrain(self.config_at(level)).build(scene, rng)
-
-
-def pool_levels(variants: int, distinct: int) -> np.ndarray:
-    """(variants,) sorted levels: ``min(distinct, variants)`` values evenly over [0, 1]
-    (1 alone if that is one), the variants split over them as evenly as possible."""
-    distinct = min(distinct, variants)
-    values = np.linspace(0.0, 1.0, distinct) if distinct > 1 else np.ones(1)
-    groups = np.array_split(np.arange(variants), distinct)
-    return np.concatenate([np.full(len(g), v) for g, v in zip(groups, values, strict=True)])
-
-
 # -- small geometry helpers ---------------------------------------------------------------
 
 
@@ -216,52 +182,6 @@ def yaw_quat_mul(yaw: torch.Tensor, quat: torch.Tensor) -> torch.Tensor:
     w2, x2, y2, z2 = quat.unbind(dim=1)
     return torch.stack([w1 * w2 - z1 * z2, w1 * x2 - z1 * y2, w1 * y2 + z1 * x2,
                         w1 * z2 + z1 * w2], dim=1)
-
-
-# -- reward terms (fn(env) -> (N,)) -------------------------------------------------------
-
-
-def goal_tracking(env: TermEnv, sigma: float) -> torch.Tensor:
-    """1 / (1 + d² / σ), σ = ``sigma`` [m²]."""
-    d = env.task.goal_distance(env)
-    return 1.0 / (1.0 + d * d / sigma)
-
-
-def progress(env: TermEnv) -> torch.Tensor:
-    return env.task.progress_steps
-
-
-def heading(env: TermEnv) -> torch.Tensor:
-    task = env.task
-    far = task.goal_distance(env) > task.config.goal_radius
-    return task.heading_error(env).abs() * far
-
-
-def stand_still(env: TermEnv) -> torch.Tensor:
-    near = env.task.goal_distance(env) <= env.task.config.goal_radius
-    return torch.linalg.norm(env.backend.qvel[:, :2], dim=1) * near
-
-
-def overhead_contact(env: TermEnv) -> torch.Tensor:
-    return env.task.overhead_contacts(env).sum(dim=1).to(torch.float64)
-
-
-def fall(env: TermEnv) -> torch.Tensor:
-    return env.task.fell.to(torch.float64)
-
-
-def ducking_rewards() -> dict[str, RewardTermConfig]:
-    """The ducking block (module docstring), in logging order."""
-    return {
-        "goal_tracking": RewardTermConfig(goal_tracking, 10.0, params={"sigma": 0.3}),
-        "heading": RewardTermConfig(heading, -0.5),
-        "stand_still": RewardTermConfig(stand_still, -1.0),
-        "overhead_contact": RewardTermConfig(overhead_contact, -5.0),
-        "progress": RewardTermConfig(progress, 3.0, dt_scaled=False, forfeit_on_failure=True),
-        "fall": RewardTermConfig(fall, -200.0, dt_scaled=False),
-        **ducking_gait_rewards(),  # opt-in gait shaping, weight 0 (sparsetrav.tasks.ducking.gait)
-        "success": success_reward(),  # once, as the episode ends a success (0: none)
-    }
 
 
 # -- the task -----------------------------------------------------------------------------
