@@ -31,3 +31,23 @@ def test_slim_refuses_a_file_without_optimizer(tmp_path):
     torch.save({"weights": torch.zeros(2)}, tmp_path / "x.pt")
     with pytest.raises(ValueError, match="optimizer_state_dict"):
         slim_checkpoint(tmp_path / "x.pt", tmp_path / "y.pt")
+
+
+def test_the_resume_state_travels_compressed_and_a_bad_one_is_named(tmp_path):
+    from sparsetrav.core.checkpoints import CheckpointError, load_checkpoint
+    from sparsetrav.core.learn.slim import compress_state
+
+    state = {"env": {"qpos": torch.zeros(256, 31, dtype=torch.float64)}, "rng": {},
+             "episodes": {}}
+    torch.save({"iter": 4}, tmp_path / "model_4.pt")
+    assert compress_state(tmp_path / "model_4.pt", tmp_path / "out" / "model_4.pt") is None
+    torch.save(state, tmp_path / "state_4.pt")
+    written = compress_state(tmp_path / "model_4.pt", tmp_path / "out" / "model_4.pt")
+    assert written == tmp_path / "out" / "state_4.pt.xz"
+    assert written.stat().st_size < 0.2 * (tmp_path / "state_4.pt").stat().st_size  # zeros
+    back = load_checkpoint(written, keys=("env", "rng", "episodes"))
+    assert torch.equal(back["env"]["qpos"], state["env"]["qpos"])
+    written.write_bytes(b"not xz at all")
+    with pytest.raises(CheckpointError, match=r"state_4\.pt\.xz: cannot be read as an "
+                                              r"xz-compressed PyTorch file"):
+        load_checkpoint(written)

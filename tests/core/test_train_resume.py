@@ -127,3 +127,34 @@ def test_weights_only_resume_counts_the_checkpoints_iterations(tmp_path, one_thr
     with pytest.warns(UserWarning, match="not bit-exact"):
         train_teacher(cfg, resume=run, progress=False, total_iterations=4)
     assert starts[0] == 3  # iterations 0, 1, 2 are in the checkpoint
+
+
+def test_a_committed_run_resumes_its_episodes_from_the_compressed_state(tmp_path, one_thread):
+    """What a session commits (slimmed model + xz state, `python -m
+    sparsetrav.core.learn.slim`) resumes with the run's own envs: the first iteration after
+    the resume collects exactly what the uninterrupted run collected (same weights, same
+    env state); later ones differ only by the rounded optimizer moments."""
+    import warnings
+
+    from sparsetrav.core.learn.slim import compress_state, slim_checkpoint
+
+    whole = tmp_path / "whole"
+    train_teacher(TrainConfig(**{**CONFIG, "iterations": 4}), whole, progress=False)
+    train_teacher(TrainConfig(**{**CONFIG, "iterations": 3}), tmp_path / "first",
+                  progress=False)
+    src = next((tmp_path / "first").iterdir())
+    run = tmp_path / "committed"
+    run.mkdir()
+    for name in ("config.yaml", "action_space.json", "curve.csv", "terms.csv"):
+        (run / name).write_bytes((src / name).read_bytes())
+    slim_checkpoint(src / "model_2.pt", run / "model_2.pt")
+    written = compress_state(src / "model_2.pt", run / "model_2.pt")
+    assert written == run / "state_2.pt.xz"
+    assert written.stat().st_size < 0.6 * (src / "state_2.pt").stat().st_size
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # no "not bit-exact" warning: the state is found
+        resumed = train_teacher(TrainConfig(**{**CONFIG, "iterations": 3}), resume=run,
+                                progress=False, total_iterations=4)
+    assert resumed["exact_resume"] is True
+    assert _curve(run)[3] == _curve(next(whole.iterdir()))[3]
+    assert not (run / "state_2.pt.xz").exists()  # the new state replaces it

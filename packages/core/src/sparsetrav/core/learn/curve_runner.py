@@ -8,7 +8,8 @@ a killed run keeps its curve.
 reward term's mean per-second episode value, each termination's share of the
 finished episodes, the policy's mean action std and the learning rate.
 
-Beside the latest ``model_<it>.pt`` the runner keeps ``state_<it>.pt``: the env's
+Beside the latest ``model_<it>.pt`` the runner keeps ``state_<it>.pt`` (or reads a
+committed run's ``state_<it>.pt.xz``): the env's
 exact snapshot (:mod:`sparsetrav.core.env.snapshot`), the global random
 generators and the episode statistics, so that resuming a killed run from
 that checkpoint reproduces the uninterrupted run bit for bit (same seed, same
@@ -196,8 +197,8 @@ class CurveRunner(OnPolicyRunner):
         tmp.replace(target)  # never a half-written state file beside a checkpoint
         super().save(path, infos)
         # A resume starts from the latest checkpoint, so older states (several MB each
-        # at 256 envs) are dead weight.
-        for old in target.parent.glob("state_*.pt"):
+        # at 256 envs, or a compressed one a committed run came with) are dead weight.
+        for old in target.parent.glob("state_*.pt*"):
             if old != target:
                 old.unlink(missing_ok=True)
 
@@ -216,8 +217,8 @@ class CurveRunner(OnPolicyRunner):
         self.logger.term_rows[:] = [r for r in self.logger.term_rows if r["iteration"] <= it]
         # A checkpoint copied without its curve (weights only) still counts its iterations.
         restart_bar(self.bar, max(len(self.logger.rows), it + 1))
-        state_path = resume_state_path(checkpoint)
-        exact = state_path.exists()
+        state_path = saved_state_path(checkpoint)
+        exact = state_path is not None
         if exact:
             state = load_checkpoint(state_path, keys=STATE_KEYS, map_location=None,
                                     kind="resume state")
@@ -267,3 +268,14 @@ def restart_bar(bar: tqdm, done: int) -> None:
 def resume_state_path(checkpoint: pathlib.Path) -> pathlib.Path:
     """``model_<it>.pt`` → ``state_<it>.pt`` in the same folder."""
     return checkpoint.with_name(checkpoint.name.replace("model_", "state_", 1))
+
+
+def saved_state_path(checkpoint: pathlib.Path) -> pathlib.Path | None:
+    """The state file beside ``checkpoint``: ``state_<it>.pt``, else its xz-compressed
+    ``state_<it>.pt.xz`` (what a committed run carries, :mod:`~sparsetrav.core.learn.slim`),
+    else None."""
+    plain = resume_state_path(checkpoint)
+    for path in (plain, plain.with_name(plain.name + ".xz")):
+        if path.exists():
+            return path
+    return None
