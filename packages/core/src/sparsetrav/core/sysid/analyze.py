@@ -12,9 +12,12 @@ lidar frames and no joint topics feeds the lidar channel alone.
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 
 import numpy as np
+import torch
 
 from sparsetrav.core.actuation import ActuationConfig
 from sparsetrav.core.config.schema import from_data
@@ -28,6 +31,11 @@ from sparsetrav.core.sysid.library import load_library
 from sparsetrav.core.sysid.unexplained import find_unexplained
 
 MIN_DURATION_S = 8.0  # 4 folds of at least 2 s
+# Torch intra-op threads of the replays: their tensors are small (a lidar frame set's
+# 4e4 pixels, a candidate batch's joints), where a second thread only synchronises, and
+# on a shared machine a descheduled worker stalls every op: the 60 s lidar log's lidar
+# statistics took 0.29 s a call with 2 threads at load 4, 0.009 s with 1 (docs/sysid.md).
+TORCH_THREADS = 1
 RATE_TOLERANCE = 0.2
 
 
@@ -101,11 +109,23 @@ def analyze_log(path, topic_map=None, registry=None, seed: int = 0,
     _check(log, base)
     library = load_library(registry)
     library = {**library, **per_joint_effects(library, log.joint_names)}
-    channels, notes = build_channels(log, robot, base, joints, library, scene_xml)
-    result = find_effects(channels, library, seed=seed)
+    with torch_threads(TORCH_THREADS):
+        channels, notes = build_channels(log, robot, base, joints, library, scene_xml)
+        result = find_effects(channels, library, seed=seed)
     return Analysis(log=log, baseline=base, channels=channels, result=result,
                     summary=summarize(result, log), notes=notes,
                     extension=extension_of(result))
+
+
+@contextmanager
+def torch_threads(n: int) -> Iterator[None]:
+    """Torch's intra-op thread count set to ``n`` inside, restored after."""
+    old = torch.get_num_threads()
+    torch.set_num_threads(n)
+    try:
+        yield
+    finally:
+        torch.set_num_threads(old)
 
 
 def extension_of(result: FinderResult) -> ModelExtension:
