@@ -314,11 +314,11 @@ class LidarChannel(Channel):
                 ) -> tuple[np.ndarray, np.ndarray]:
         """(stats (F, K-1), frozen share per window) of the model ``cfg`` with frames
         ``delay`` s older than their stamps: the expected per-pixel outcomes of its range
-        stages (:mod:`.expected`) on the beam footprint at its cone (interpolated between
-        cone grid nodes, :mod:`.casts`), moved by the single-ray statistics' change from
-        the baseline's mounting and stamps to ``cfg``'s mounting and ``delay`` (the module
-        docstring). ``footprint=False``: on the simulator's own single dithered ray
-        instead (what the training model predicts)."""
+        stages (:mod:`.expected`) on the beam footprint at its cone and latency
+        (interpolated between grid nodes, :mod:`.casts`), moved by the single-ray
+        statistics' change from the baseline's mounting to ``cfg``'s at that latency
+        (the module docstring). ``footprint=False``: on the simulator's own single
+        dithered ray instead (what the training model predicts)."""
         noise, base = cfg.noise, self.base.noise
         frozen = self._windowed(freeze_share(noise, self._num_frames_all).numpy())
         if not footprint:
