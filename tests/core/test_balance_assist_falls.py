@@ -104,3 +104,43 @@ def test_no_assist_when_the_curriculum_is_off():
         falls += int((done & env.terminated).sum())
     assert falls > 0
     assert env.assist.scale(env.curriculum.levels).abs().sum() == 0
+
+
+def test_only_successes_at_low_assist_move_the_curriculum():
+    a = _assist(promote_max_scale=0.1)
+    levels = torch.zeros(4, dtype=torch.float64)
+    a.falls_scale = torch.tensor([0.0, 0.1, 0.15, 1.0], dtype=torch.float64)
+    success = torch.tensor([True, True, True, False])
+    credited = a.credited(torch.arange(4), success, levels)
+    assert credited.tolist() == [True, True, False, False]
+    # the default credits every success; so does a disabled assist
+    assert _assist().credited(torch.arange(4), success, levels).tolist() == success.tolist()
+    off = BalanceAssist(BalanceAssistConfig(enabled=False, fade_rule="falls",
+                                            promote_max_scale=0.0), 1, torch.tensor([2]))
+    assert off.credited(torch.arange(4), success, levels).tolist() == success.tolist()
+
+
+def test_promote_max_scale_is_refused_where_it_would_trap_the_curriculum():
+    with pytest.raises(ValueError, match="promote_max_scale=0.5 needs fade_rule=falls"):
+        BalanceAssistConfig(enabled=True, promote_max_scale=0.5)
+    with pytest.raises(ValueError, match=r"promote_max_scale=1.5: must be in \[0, 1\]"):
+        BalanceAssistConfig(enabled=True, fade_rule="falls", promote_max_scale=1.5)
+
+
+def test_an_env_promotes_only_on_unassisted_successes():
+    """Through the env: with promote_max_scale=0 a success of an assisted env leaves its
+    level where it was; the same success unassisted promotes it."""
+    env = make_env("ducking", 2, ["task.lidar=false", "task.terrain_variants=2",
+                                  "task.curriculum_levels=2",
+                                  "task.balance_assist.fade_rule=falls",
+                                  "task.balance_assist.promote_max_scale=0.0",
+                                  "env.curriculum.rule=step"])
+    levels = env.curriculum.levels
+    env.assist.scale(levels)  # the per-env scales exist from here
+    env.assist.falls_scale[:] = torch.tensor([0.5, 0.0], dtype=torch.float64)
+    ids = torch.arange(2)
+    before = levels.clone()
+    credited = env.assist.credited(ids, torch.tensor([True, True]), levels)
+    env.curriculum.update(ids, credited, torch.tensor([False, False]))
+    assert env.curriculum.levels[0] == before[0]
+    assert env.curriculum.levels[1] > before[1] or before[1] == 1.0

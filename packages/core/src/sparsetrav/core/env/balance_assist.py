@@ -81,6 +81,10 @@ class BalanceAssistConfig:
     """``falls`` rule: scale gained by an episode that ends in a failure."""
     falls_step_down: float = 0.05
     """``falls`` rule: scale lost by an episode that ends otherwise (success, time-out)."""
+    promote_max_scale: float = 1.0
+    """A success moves the env's curriculum only where its assist was at most this during
+    the episode (1: every success; 0: only unassisted ones), so the level measures what
+    the policy does on its own rather than what the assist makes up for."""
 
     def __post_init__(self) -> None:
         for name in ("stiffness", "damping", "position_stiffness", "position_damping"):
@@ -91,6 +95,13 @@ class BalanceAssistConfig:
                              f"{FADE_RULES}")
         if not (0.0 <= self.falls_step_up <= 1.0 and 0.0 <= self.falls_step_down <= 1.0):
             raise ValueError("balance_assist.falls_step_up/falls_step_down must be in [0, 1]")
+        if not 0.0 <= self.promote_max_scale <= 1.0:
+            raise ValueError(f"balance_assist.promote_max_scale={self.promote_max_scale}: "
+                             "must be in [0, 1] (the largest assist a promoting success may have)")
+        if self.promote_max_scale < 1.0 and self.fade_rule != "falls":
+            raise ValueError(f"balance_assist.promote_max_scale={self.promote_max_scale} needs "
+                             "fade_rule=falls: under the level rule the level sets the assist, "
+                             "so an env below the fade level could never be promoted")
         if not 0.0 < self.fade_level <= 1.0:
             raise ValueError(f"balance_assist.fade_level={self.fade_level}: must be in (0, 1] "
                              "(the curriculum level where the assist ends)")
@@ -121,6 +132,14 @@ class BalanceAssist:
                 self.falls_scale = self.level_scale(levels).clone()
             return self.falls_scale
         return self.level_scale(levels)
+
+    def credited(self, env_ids: torch.Tensor, success: torch.Tensor, levels: torch.Tensor
+                 ) -> torch.Tensor:
+        """(len,) bool: the successes of ``env_ids`` that count for the curriculum (those
+        whose assist was at most ``promote_max_scale``; all of them at the default 1)."""
+        if not self.cfg.enabled or self.cfg.promote_max_scale >= 1.0:
+            return success
+        return success & (self.scale(levels)[env_ids] <= self.cfg.promote_max_scale)
 
     def update(self, env_ids: torch.Tensor, failed: torch.Tensor, levels: torch.Tensor) -> None:
         """Episode ends of ``env_ids`` (failed (len,) bool): move the ``falls`` scales."""

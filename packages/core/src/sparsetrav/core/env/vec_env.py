@@ -295,7 +295,9 @@ class SparsetravEnv(VecEnv):
             if self.task.config.end_on_success:
                 logs["Episode_Termination/success"] = succeeded[reset_ids].double().mean()
             logs["Episode/success"] = success[reset_ids].double().mean()
-            self.curriculum.update(reset_ids, success[reset_ids], failed[reset_ids])
+            credited = self.assist.credited(reset_ids, success[reset_ids],
+                                            self.curriculum.levels)
+            self.curriculum.update(reset_ids, credited, failed[reset_ids])
             if self.curriculum.cfg.enabled:  # curriculum off (evaluation): no assist ever
                 self.assist.update(reset_ids, failed[reset_ids], self.curriculum.levels)
             self._reset(reset_ids)
